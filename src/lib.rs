@@ -1,0 +1,5 @@
+//! capsule-lbm: a deformable capsule with a viscoelastic spring membrane in shear and
+//! square-pipe flow, after Inamuro's lattice kinetic scheme on D3Q15 (see `docs/ARCHITECTURE.md`).
+#![warn(missing_docs)]
+
+pub mod membrane;
