@@ -2,4 +2,8 @@
 //! square-pipe flow, after Inamuro's lattice kinetic scheme on D3Q15 (see `docs/ARCHITECTURE.md`).
 #![warn(missing_docs)]
 
+pub mod fluid;
+pub mod grid;
+pub mod lattice;
 pub mod membrane;
+pub mod real;

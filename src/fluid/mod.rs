@@ -1,0 +1,273 @@
+//! The two fluids (§2.3): pressure and velocity by the lattice kinetic scheme ([`lks`]),
+//! the order parameter φ ([`phase`]) and no-slip walls ([`boundary`]).
+//!
+//! [`Fluid::step`] advances one lattice step: φ (only when the scene needs it), then the
+//! strain-rate, moment and gather passes of the flow. Every pass is one rayon task per `z`
+//! plane and every reduction is summed plane by plane in a fixed order, so the result is
+//! bit-identical for any number of threads.
+
+pub mod boundary;
+pub mod lks;
+pub mod phase;
+
+use crate::grid::{Boundary, Field, Grid};
+use crate::real::Real;
+use lks::{PerNode, PlaneMax, Uniform, flow, moment};
+use phase::Eos;
+use serde::{Deserialize, Serialize};
+
+/// Physical parameters of the fluid, in lattice units.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FluidParams {
+    /// Viscosity μ_A of Fluid A (kinematic, ρ = 1).
+    pub nu: f64,
+    /// Viscosity ratio η = μ_B/μ_A.
+    pub viscosity_ratio: f64,
+    /// Whether φ is computed (needed when η ≠ 1 or when φ is an output).
+    pub phase_field: bool,
+    /// Equation of state and κ_f of the order parameter.
+    pub eos: Eos,
+    /// Uniform body force density (e.g. the pressure drop Δp/L_x along x).
+    pub body_force: [f64; 3],
+    /// Velocity of each wall: `wall_velocity[axis][0]` at coordinate 0, `[1]` at `L`.
+    pub wall_velocity: [[[f64; 3]; 2]; 3],
+}
+
+/// A force density on one node, spread from the membrane (Eqs. 2.7–2.8).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NodeForce {
+    /// Real (unpadded) node coordinates.
+    pub node: [usize; 3],
+    /// Force density.
+    pub force: [f64; 3],
+}
+
+/// What one step found, for the watchdog and the outputs.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct StepReport {
+    /// Largest `|u|` over the fluid nodes (NaN if any value was not finite).
+    pub max_speed: f64,
+    /// Real node coordinates of that largest speed.
+    pub max_speed_at: [usize; 3],
+    /// Total φ over the fluid nodes, when φ is computed.
+    pub phi_total: Option<f64>,
+}
+
+/// The φ fields, present only when [`FluidParams::phase_field`] is set.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct PhaseFields<R> {
+    /// Order parameter φ (1 component).
+    pub phi: Field<R>,
+    /// Coexistence values (φ_min, φ_max) used for μ(φ).
+    pub range: (f64, f64),
+    #[serde(skip)]
+    next: Option<Field<R>>,
+    #[serde(skip)]
+    moments: Option<Field<R>>,
+    #[serde(skip)]
+    viscosity: Option<Field<R>>,
+}
+
+/// The fluid state and the scratch its step needs.
+#[derive(Clone, Debug)]
+pub struct Fluid<R: Real> {
+    /// The lattice.
+    pub grid: Grid,
+    /// Parameters (wall velocity and body force may change between steps).
+    pub params: FluidParams,
+    /// Pressure and velocity (4 components, see [`lks::flow`]).
+    pub flow: Field<R>,
+    /// φ, when computed.
+    pub phase: Option<PhaseFields<R>>,
+    next: Field<R>,
+    strain: Field<R>,
+    moments: Field<R>,
+    walls: Vec<[usize; 3]>,
+    plane_max: Vec<PlaneMax>,
+    plane_sum: Vec<f64>,
+}
+
+impl<R: Real> Fluid<R> {
+    /// A fluid at rest (`u = 0`, `p = 0`) on `grid`. `phi0` gives the initial φ at real node
+    /// coordinates when the phase field is on.
+    pub fn new(grid: Grid, params: FluidParams, phi0: impl Fn([f64; 3]) -> f64) -> Self {
+        let phase = params.phase_field.then(|| {
+            let mut phi = Field::zeros(&grid, 1);
+            for z in 0..grid.n[2] {
+                for y in 0..grid.n[1] {
+                    for x in 0..grid.n[0] {
+                        phi.set(x + 1, y + 1, z + 1, 0, R::lit(phi0([x as f64, y as f64, z as f64])));
+                    }
+                }
+            }
+            let range = params.eos.coexistence().unwrap_or((0.0, 1.0));
+            PhaseFields { phi, range, next: None, moments: None, viscosity: None }
+        });
+        let walls = boundary::wall_nodes(&grid);
+        Fluid {
+            flow: Field::zeros(&grid, flow::N),
+            next: Field::zeros(&grid, flow::N),
+            strain: Field::zeros(&grid, lks::strain::N),
+            moments: Field::zeros(&grid, moment::N),
+            plane_max: vec![PlaneMax::default(); grid.np[2]],
+            plane_sum: vec![0.0; grid.np[2]],
+            walls,
+            phase,
+            grid,
+            params,
+        }
+    }
+
+    /// Whether μ varies in space (η ≠ 1 with φ on).
+    fn variable_viscosity(&self) -> bool {
+        self.phase.is_some() && self.params.viscosity_ratio != 1.0
+    }
+
+    /// Advances one lattice step with the given node forces (Eq. 2.19's last term).
+    pub fn step(&mut self, forces: &[NodeForce]) -> StepReport {
+        self.flow.fill_halo(&self.grid);
+        let phi_total = self.step_phase();
+        self.strain_pass();
+        self.moment_pass(forces);
+        self.gather_pass();
+        std::mem::swap(&mut self.flow, &mut self.next);
+        self.report(phi_total)
+    }
+
+    /// φ(t) → φ(t+1) with u(t); also refreshes μ(φ(t)) for the flow passes.
+    fn step_phase(&mut self) -> Option<f64> {
+        let variable = self.variable_viscosity();
+        let grid = &self.grid;
+        let params = &self.params;
+        let ph = self.phase.as_mut()?;
+        let next = ph.next.get_or_insert_with(|| Field::zeros(grid, 1));
+        let pm = ph.moments.get_or_insert_with(|| Field::zeros(grid, phase::pmoment::N));
+        ph.phi.fill_halo(grid);
+        if variable {
+            let visc = ph.viscosity.get_or_insert_with(|| Field::zeros(grid, 1));
+            let mu_b = params.nu * params.viscosity_ratio;
+            phase::viscosity_from_phase(grid, &ph.phi, params.nu, mu_b, ph.range, visc);
+            visc.fill_halo(grid);
+        }
+        phase::phase_moments(grid, &params.eos, &ph.phi, &self.flow, pm);
+        pm.fill_halo(grid);
+        phase::phase_gather(grid, pm, &ph.phi, next, &mut self.plane_sum);
+        for &node in &self.walls {
+            let v = boundary::extrapolate(grid, node, |n| next.get(n[0], n[1], n[2], 0));
+            next.set(node[0], node[1], node[2], 0, v);
+        }
+        std::mem::swap(&mut ph.phi, next);
+        Some(self.plane_sum[grid.fluid_range(2)].iter().sum())
+    }
+
+    /// Pass 1: strain rate in the bulk and at the walls.
+    fn strain_pass(&mut self) {
+        lks::strain(&self.grid, &self.flow, &mut self.strain);
+        boundary::wall_strain(&self.grid, &self.walls, &self.flow, &mut self.strain);
+        self.strain.fill_halo(&self.grid);
+    }
+
+    /// Pass 2: moments with the viscous term, the body force and the node forces.
+    fn moment_pass(&mut self, forces: &[NodeForce]) {
+        let bf = self.params.body_force.map(R::lit);
+        let (g, w) = (&self.grid, &self.walls);
+        let visc = self.phase.as_ref().and_then(|p| p.viscosity.as_ref()).filter(|_| self.variable_viscosity());
+        match visc {
+            Some(v) => {
+                let mu = PerNode(v);
+                lks::moments(g, &self.flow, &self.strain, &mu, bf, &mut self.moments);
+                boundary::wall_moments(g, w, &self.flow, &self.strain, &mu, bf, &mut self.moments);
+            }
+            None => {
+                let mu = Uniform(R::lit(self.params.nu));
+                lks::moments(g, &self.flow, &self.strain, &mu, bf, &mut self.moments);
+                boundary::wall_moments(g, w, &self.flow, &self.strain, &mu, bf, &mut self.moments);
+            }
+        }
+        for f in forces {
+            let [x, y, z] = f.node;
+            if (0..3).any(|a| g.is_wall(a, f.node[a])) {
+                continue;
+            }
+            for a in 0..3 {
+                let c = moment::B + a;
+                let v = self.moments.get(x + 1, y + 1, z + 1, c) + R::lit(f.force[a]);
+                self.moments.set(x + 1, y + 1, z + 1, c, v);
+            }
+        }
+        self.moments.fill_halo(&self.grid);
+    }
+
+    /// Pass 3: gather into the next flow field and set the wall nodes.
+    fn gather_pass(&mut self) {
+        lks::gather(&self.grid, &self.moments, &mut self.next, &mut self.plane_max);
+        let wv = self.params.wall_velocity;
+        boundary::wall_flow(&self.grid, &self.walls, &wv, &mut self.next);
+    }
+
+    /// Reduces the per-plane maxima in plane order.
+    fn report(&self, phi_total: Option<f64>) -> StepReport {
+        let mut best = (0.0f64, [0usize; 3]);
+        for z in self.grid.fluid_range(2) {
+            let pm = self.plane_max[z];
+            if best.0.is_nan() {
+                break;
+            }
+            if !(pm.u2 <= best.0) {
+                best = (pm.u2, [pm.at[0] - 1, pm.at[1] - 1, z - 1]);
+            }
+        }
+        StepReport { max_speed: best.0.sqrt(), max_speed_at: best.1, phi_total }
+    }
+
+    /// Velocity at real node `(x, y, z)`.
+    pub fn velocity(&self, node: [usize; 3]) -> [f64; 3] {
+        std::array::from_fn(|a| self.flow.get(node[0] + 1, node[1] + 1, node[2] + 1, flow::U + a).wide())
+    }
+
+    /// Pressure at real node `(x, y, z)`.
+    pub fn pressure(&self, node: [usize; 3]) -> f64 {
+        self.flow.get(node[0] + 1, node[1] + 1, node[2] + 1, flow::P).wide()
+    }
+
+    /// φ at real node `(x, y, z)`, when computed.
+    pub fn phi(&self, node: [usize; 3]) -> Option<f64> {
+        self.phase.as_ref().map(|p| p.phi.get(node[0] + 1, node[1] + 1, node[2] + 1, 0).wide())
+    }
+
+    /// Sets the velocity at every real node from `u0(x)`; pressure is left unchanged.
+    pub fn set_velocity(&mut self, u0: impl Fn([f64; 3]) -> [f64; 3]) {
+        for z in 0..self.grid.n[2] {
+            for y in 0..self.grid.n[1] {
+                for x in 0..self.grid.n[0] {
+                    let u = u0([x as f64, y as f64, z as f64]);
+                    for (a, v) in u.into_iter().enumerate() {
+                        self.flow.set(x + 1, y + 1, z + 1, flow::U + a, R::lit(v));
+                    }
+                }
+            }
+        }
+        let wv = self.params.wall_velocity;
+        boundary::wall_flow(&self.grid, &self.walls, &wv, &mut self.flow);
+    }
+
+    /// Total φ over the fluid nodes, summed in a fixed order.
+    pub fn phi_total(&self) -> Option<f64> {
+        let ph = self.phase.as_ref()?;
+        let g = &self.grid;
+        let mut t = 0.0;
+        for z in g.fluid_range(2) {
+            for y in g.fluid_range(1) {
+                for x in g.fluid_range(0) {
+                    t += ph.phi.get(x, y, z, 0).wide();
+                }
+            }
+        }
+        Some(t)
+    }
+
+    /// Whether axis `a` is walled.
+    pub fn walled(&self, a: usize) -> bool {
+        self.grid.boundary[a] == Boundary::Wall
+    }
+}

@@ -1,0 +1,208 @@
+//! The lattice domain and the structure-of-arrays fields that live on it.
+//!
+//! A [`Grid`] has `n[a]` nodes per axis. A periodic axis of length `L` has `L` nodes at
+//! `0..L`; a walled axis of length `L` has `L + 1` nodes, the two end nodes being wall nodes
+//! at coordinates `0` and `L`, so the distance between the walls is exactly `L`.
+//!
+//! Every field is padded by one halo node on each side of each axis, so that the 15-point
+//! stencils of the kernels use constant offsets with no modulo and no branches. The halo is
+//! refreshed by [`Field::fill_halo`] (periodic copy, or a zero-gradient copy behind a wall).
+//!
+//! Layout: a [`Field`] with `ncomp` components stores, for each padded `z` plane, its
+//! components one after another, each a contiguous `ny_p × nx_p` block with `x` fastest.
+//! A plane of the field is therefore one contiguous chunk, which is what the kernels hand
+//! to rayon: one task per `z` plane, independent of the thread count.
+
+use crate::real::Real;
+use serde::{Deserialize, Serialize};
+
+/// What happens at both ends of one axis.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Boundary {
+    /// The axis wraps around.
+    Periodic,
+    /// No-slip wall nodes at both ends (coordinates `0` and `L`).
+    Wall,
+}
+
+/// Sizes of the domain and of its padded storage.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Grid {
+    /// Domain lengths `[Lx, Ly, Lz]` in lattice units.
+    pub length: [usize; 3],
+    /// Boundary kind of each axis.
+    pub boundary: [Boundary; 3],
+    /// Nodes per axis (`L` periodic, `L + 1` walled).
+    pub n: [usize; 3],
+    /// Padded nodes per axis (`n + 2`).
+    pub np: [usize; 3],
+}
+
+impl Grid {
+    /// A grid of the given lengths and boundaries.
+    pub fn new(length: [usize; 3], boundary: [Boundary; 3]) -> Self {
+        let n: [usize; 3] = std::array::from_fn(|a| match boundary[a] {
+            Boundary::Periodic => length[a],
+            Boundary::Wall => length[a] + 1,
+        });
+        let np = n.map(|k| k + 2);
+        Grid { length, boundary, n, np }
+    }
+
+    /// Number of real (non-halo) nodes, wall nodes included.
+    pub fn nodes(&self) -> usize {
+        self.n.iter().product()
+    }
+
+    /// Number of nodes the fluid update computes (wall nodes excluded).
+    pub fn fluid_nodes(&self) -> usize {
+        (0..3)
+            .map(|a| match self.boundary[a] {
+                Boundary::Periodic => self.n[a],
+                Boundary::Wall => self.n[a] - 2,
+            })
+            .product()
+    }
+
+    /// Nodes in one padded `x–y` block.
+    pub fn plane(&self) -> usize {
+        self.np[0] * self.np[1]
+    }
+
+    /// Offset of padded node `(x, y)` inside a component block of a plane.
+    #[inline(always)]
+    pub fn in_plane(&self, x: usize, y: usize) -> usize {
+        y * self.np[0] + x
+    }
+
+    /// Whether real node coordinate `i` (0-based, unpadded) on `axis` is a wall node.
+    #[inline(always)]
+    pub fn is_wall(&self, axis: usize, i: usize) -> bool {
+        self.boundary[axis] == Boundary::Wall && (i == 0 || i + 1 == self.n[axis])
+    }
+
+    /// Range of padded indices on `axis` that the fluid update computes.
+    pub fn fluid_range(&self, axis: usize) -> std::ops::Range<usize> {
+        match self.boundary[axis] {
+            Boundary::Periodic => 1..self.n[axis] + 1,
+            Boundary::Wall => 2..self.n[axis],
+        }
+    }
+
+    /// Range of padded indices of all real nodes on `axis`.
+    pub fn real_range(&self, axis: usize) -> std::ops::Range<usize> {
+        1..self.n[axis] + 1
+    }
+}
+
+/// A field of `ncomp` real components per node, padded, in the plane-major layout above.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Field<R> {
+    /// Number of components per node.
+    pub ncomp: usize,
+    /// Padded sizes, copied from the grid.
+    pub np: [usize; 3],
+    /// The values.
+    pub data: Vec<R>,
+}
+
+impl<R: Real> Field<R> {
+    /// A field of zeros.
+    pub fn zeros(grid: &Grid, ncomp: usize) -> Self {
+        let len = grid.np[2] * ncomp * grid.plane();
+        Field { ncomp, np: grid.np, data: vec![R::zero(); len] }
+    }
+
+    /// Size of one padded component block (`nx_p × ny_p`).
+    #[inline(always)]
+    pub fn plane(&self) -> usize {
+        self.np[0] * self.np[1]
+    }
+
+    /// Size of one padded `z` plane, all components (the rayon chunk).
+    #[inline(always)]
+    pub fn plane_stride(&self) -> usize {
+        self.ncomp * self.plane()
+    }
+
+    /// Flat index of component 0 of padded node `(x, y, z)`.
+    #[inline(always)]
+    pub fn index(&self, x: usize, y: usize, z: usize) -> usize {
+        z * self.plane_stride() + y * self.np[0] + x
+    }
+
+    /// Value of component `c` at padded node `(x, y, z)`.
+    pub fn get(&self, x: usize, y: usize, z: usize, c: usize) -> R {
+        self.data[self.index(x, y, z) + c * self.plane()]
+    }
+
+    /// Sets component `c` at padded node `(x, y, z)`.
+    pub fn set(&mut self, x: usize, y: usize, z: usize, c: usize, v: R) {
+        let i = self.index(x, y, z) + c * self.plane();
+        self.data[i] = v;
+    }
+
+    /// Flat offsets from a node to its 15 lattice neighbours `x + c_i`.
+    pub fn neighbour_offsets(&self) -> [isize; crate::lattice::Q] {
+        let (sx, sy, sz) = (1isize, self.np[0] as isize, self.plane_stride() as isize);
+        std::array::from_fn(|i| {
+            let c = crate::lattice::C[i];
+            c[0] as isize * sx + c[1] as isize * sy + c[2] as isize * sz
+        })
+    }
+
+    /// Unchecked read of component `c` at flat node index `at` (component 0 base).
+    ///
+    /// # Safety
+    /// `at + c * plane` must be inside `data`; kernels guarantee it by visiting only real
+    /// nodes, whose neighbours are at most one halo node away.
+    #[inline(always)]
+    pub unsafe fn read(&self, at: usize, c: usize) -> R {
+        debug_assert!(at + c * self.plane() < self.data.len());
+        unsafe { *self.data.get_unchecked(at + c * self.plane()) }
+    }
+
+    /// Refreshes the halo: periodic axes copy the opposite real layer, walled axes copy
+    /// their own wall layer (zero gradient), so every halo value is finite and defined.
+    pub fn fill_halo(&mut self, grid: &Grid) {
+        for axis in 0..3 {
+            let n = grid.n[axis];
+            let (lo_src, hi_src) = match grid.boundary[axis] {
+                Boundary::Periodic => (n, 1),
+                Boundary::Wall => (1, n),
+            };
+            self.copy_layer(axis, lo_src, 0);
+            self.copy_layer(axis, hi_src, n + 1);
+        }
+    }
+
+    /// Copies the whole padded layer `src` of `axis` onto layer `dst` (all components).
+    fn copy_layer(&mut self, axis: usize, src: usize, dst: usize) {
+        let [nxp, nyp, nzp] = self.np;
+        let plane = self.plane();
+        match axis {
+            2 => {
+                let s = self.plane_stride();
+                self.data.copy_within(src * s..(src + 1) * s, dst * s);
+            }
+            1 => {
+                for z in 0..nzp {
+                    for c in 0..self.ncomp {
+                        let base = z * self.plane_stride() + c * plane;
+                        self.data.copy_within(base + src * nxp..base + (src + 1) * nxp, base + dst * nxp);
+                    }
+                }
+            }
+            _ => {
+                for z in 0..nzp {
+                    for c in 0..self.ncomp {
+                        let base = z * self.plane_stride() + c * plane;
+                        for y in 0..nyp {
+                            self.data[base + y * nxp + dst] = self.data[base + y * nxp + src];
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
