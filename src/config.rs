@@ -1,0 +1,460 @@
+//! Scene files: the JSON a user writes ([`SceneConfig`]), its validation, and the resolved
+//! [`Scene`] with every derived number (grid, drive, elastic modulus, time scale).
+//!
+//! Keys (all optional; defaults follow the paper's proportions):
+//!
+//! | key | meaning | default |
+//! |---|---|---|
+//! | `scene` | `"shear"`, `"pipe"` or `"periodic"` | `"shear"` |
+//! | `domain` | `[Lx, Ly, Lz]` in Δx | shear `10R×5R×10R`; pipe `8R×4R×4R`; periodic `32³` |
+//! | `Re` | shear `ΓR²/ν`; pipe `H ū/ν` | shear 0.025; pipe 0.71 |
+//! | `nu` | viscosity μ_A (= ν, lattice units) | 0.5 |
+//! | `viscosity_ratio` | η = μ_B/μ_A | 1 |
+//! | `phase_field` | `"auto"` (on iff η ≠ 1), `"on"` (also as an output), `"off"` | `"auto"` |
+//! | `wall_velocity` | shear u_w (instead of `Re`) | from `Re` |
+//! | `pressure_drop` | pipe/periodic Δp over L_x (instead of `Re`) | from `Re` |
+//! | `shape` | `"sphere"`, `"biconcave"` or `"none"` | sphere (periodic: none) |
+//! | `radius` | body radius R (also the length scale of `Re` in shear) | shear 12; pipe 16 |
+//! | `mesh_level` | octahedron subdivision n (4ⁿ per face) | mean edge ≤ 1.5 Δx |
+//! | `G` | shear `μΓR/K¹`; pipe `μū/K¹` | shear 0.075; pipe from `K1` |
+//! | `K1` | K¹ directly (instead of `G`) | pipe 1.5e-5 |
+//! | `C_a`, `C_A`, `C_V` | K^a, K^A, K^V over K̄_m | shear 1, 1, 1; pipe 0.01, 1, 1 |
+//! | `offset_z` | pipe Z0 = (z_c0 − H/2)/(H/2) | 0 |
+//! | `disk_axis` | axis of the biconcave disk, `"x"`, `"y"` or `"z"` | shear z; pipe x |
+//! | `initial_velocity` | uniform initial flow (periodic only) | `[0,0,0]` |
+//! | `equilibration_steps` | steps at rest before the drive starts | 0 (200 with φ on) |
+//! | `threads` | worker threads | all cores |
+
+use crate::error::{Error, Result};
+use crate::grid::{Boundary, Grid};
+use serde::{Deserialize, Serialize};
+
+/// Largest stable viscosity μ of the scheme, measured by `examples/stability_probe.rs`
+/// (random noise in a periodic box: stable at 0.75, unstable at 0.775).
+pub const NU_MAX: f64 = 0.75;
+
+/// Largest speed |u| the scheme stays stable at for viscosity `nu`, a conservative fit
+/// `0.1 + 0.5μ` below the measured limits (uniform stream + noise, `examples/stability_probe.rs`).
+pub fn speed_limit(nu: f64) -> f64 {
+    0.1 + 0.5 * nu
+}
+
+/// u_max/ū of fully developed flow in a square duct (series solution: 0.073671/0.035144).
+pub const DUCT_PEAK_TO_MEAN: f64 = 0.073671 / 0.035144;
+/// ū = DUCT_MEAN · H² G/μ for a square duct of side H under pressure gradient G.
+pub const DUCT_MEAN: f64 = 0.035144;
+
+/// The flow problem.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum SceneKind {
+    /// Walls at z = 0 and L_z moving at −u_w and +u_w; x and y periodic (§3.1).
+    #[default]
+    Shear,
+    /// A square pipe: walls on y and z, periodic in x, driven by a pressure drop (§3.2).
+    Pipe,
+    /// Periodic in every direction (tests).
+    Periodic,
+}
+
+/// Whether the order parameter φ is computed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum PhaseMode {
+    /// On exactly when the viscosity ratio is not 1 (when φ can change the flow).
+    #[default]
+    Auto,
+    /// Always on (φ as an output).
+    On,
+    /// Always off; refused when η ≠ 1.
+    Off,
+}
+
+/// The body's initial (and stress-free) shape.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ShapeKind {
+    /// A sphere of radius R.
+    Sphere,
+    /// The Evans–Fung biconcave disk of radius R.
+    Biconcave,
+    /// No body (fluid only).
+    None,
+}
+
+/// A coordinate axis in scene files.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum AxisName {
+    /// x
+    X,
+    /// y
+    Y,
+    /// z
+    Z,
+}
+
+/// A scene file as written by a user. Unknown keys are rejected.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+#[allow(missing_docs)]
+pub struct SceneConfig {
+    pub scene: SceneKind,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub domain: Option<[usize; 3]>,
+    #[serde(rename = "Re", skip_serializing_if = "Option::is_none")]
+    pub re: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub nu: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub viscosity_ratio: Option<f64>,
+    pub phase_field: PhaseMode,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wall_velocity: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pressure_drop: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub shape: Option<ShapeKind>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub radius: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mesh_level: Option<u32>,
+    #[serde(rename = "G", skip_serializing_if = "Option::is_none")]
+    pub g: Option<f64>,
+    #[serde(rename = "K1", skip_serializing_if = "Option::is_none")]
+    pub k1: Option<f64>,
+    #[serde(rename = "C_a", skip_serializing_if = "Option::is_none")]
+    pub c_a: Option<f64>,
+    #[serde(rename = "C_A", skip_serializing_if = "Option::is_none")]
+    pub c_area: Option<f64>,
+    #[serde(rename = "C_V", skip_serializing_if = "Option::is_none")]
+    pub c_v: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub offset_z: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub disk_axis: Option<AxisName>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub initial_velocity: Option<[f64; 3]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub equilibration_steps: Option<u64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub threads: Option<usize>,
+}
+
+/// The embedded default scene: the paper's shear case at a resolution chosen from the
+/// speed-against-accuracy chart (see README), cheap enough to run in about a minute.
+pub const EMBEDDED_DEFAULT: &str = r#"{
+  "scene": "shear",
+  "radius": 6,
+  "G": 0.075,
+  "Re": 0.1,
+  "nu": 0.5
+}"#;
+
+impl SceneConfig {
+    /// Parses a scene from JSON; `None` or an empty string gives the embedded default.
+    pub fn from_json(json: Option<&str>) -> Result<Self> {
+        let text = match json.map(str::trim) {
+            None | Some("") => EMBEDDED_DEFAULT,
+            Some(t) => t,
+        };
+        serde_json::from_str(text).map_err(|e| Error::invalid(format!("scene JSON: {e}")))
+    }
+}
+
+/// The body of a resolved scene.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BodySpec {
+    /// Initial shape.
+    pub shape: ShapeKind,
+    /// Radius R.
+    pub radius: f64,
+    /// Mesh level n.
+    pub mesh_level: u32,
+    /// Initial centre (lattice coordinates).
+    pub center: [f64; 3],
+    /// Axis of a biconcave disk (0, 1, 2).
+    pub disk_axis: usize,
+    /// K¹ = K_m/l_m0², uniform.
+    pub k1: f64,
+    /// C_a = K^a/K̄_m.
+    pub c_a: f64,
+    /// C_A = K^A/K̄_m.
+    pub c_area: f64,
+    /// C_V = K^V/K̄_m.
+    pub c_v: f64,
+}
+
+/// A validated scene with every derived quantity.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Scene {
+    /// The file as given.
+    pub config: SceneConfig,
+    /// The flow problem.
+    pub kind: SceneKind,
+    /// Domain lengths and boundaries.
+    pub grid: Grid,
+    /// μ_A.
+    pub nu: f64,
+    /// η.
+    pub viscosity_ratio: f64,
+    /// Whether φ is computed.
+    pub phase_field: bool,
+    /// Nominal wall speed u_w (shear).
+    pub wall_velocity: f64,
+    /// Nominal pressure drop Δp over L_x (pipe, periodic); the body force is Δp/L_x.
+    pub pressure_drop: f64,
+    /// Reynolds number of the scene's definition.
+    pub re: f64,
+    /// Shear rate Γ = 2u_w/L_z (shear) or mean speed ū (pipe), the drive's scale.
+    pub drive_scale: f64,
+    /// Lattice steps per unit of scene time t*.
+    pub steps_per_time: f64,
+    /// The body, if any.
+    pub body: Option<BodySpec>,
+    /// Dimensionless modulus G of the scene's definition (NaN without a body).
+    pub g: f64,
+    /// Initial uniform velocity.
+    pub initial_velocity: [f64; 3],
+    /// Steps at rest before the drive starts.
+    pub equilibration_steps: u64,
+    /// Worker threads.
+    pub threads: usize,
+}
+
+/// Checks that `v` is finite and inside `(lo, hi)` (open) or `[lo, hi]` (closed).
+fn check(name: &str, v: f64, lo: f64, hi: f64, open_lo: bool) -> Result<f64> {
+    let ok = v.is_finite() && (if open_lo { v > lo } else { v >= lo }) && v <= hi;
+    if ok {
+        Ok(v)
+    } else {
+        let l = if open_lo { "(" } else { "[" };
+        Err(Error::out_of_range(name, v, &format!("allowed {l}{lo}, {hi}]")))
+    }
+}
+
+/// Refuses a pair of keys given together.
+fn exclusive(a: (&str, bool), b: (&str, bool)) -> Result<()> {
+    if a.1 && b.1 {
+        return Err(Error::invalid(format!("keys `{}` and `{}` both fix the same quantity; give one", a.0, b.0)));
+    }
+    Ok(())
+}
+
+impl Scene {
+    /// Validates `config` and derives the scene. Errors name the key, the value and the range.
+    pub fn resolve(config: SceneConfig) -> Result<Scene> {
+        let c = &config;
+        let kind = c.scene;
+        let nu = check("nu", c.nu.unwrap_or(0.5), 0.0, NU_MAX, true)?;
+        let eta = check("viscosity_ratio", c.viscosity_ratio.unwrap_or(1.0), 0.0, NU_MAX / nu, true)?;
+        let phase_field = match (c.phase_field, eta == 1.0) {
+            (PhaseMode::Off, false) => {
+                return Err(Error::invalid(format!(
+                    "`phase_field` = \"off\" with `viscosity_ratio` = {eta}: φ sets μ when η ≠ 1; use \"auto\" or \"on\""
+                )));
+            }
+            (PhaseMode::Off, true) => false,
+            (PhaseMode::On, _) => true,
+            (PhaseMode::Auto, eq) => !eq,
+        };
+        let shape = c.shape.unwrap_or(if kind == SceneKind::Periodic { ShapeKind::None } else { ShapeKind::Sphere });
+        let default_radius = if kind == SceneKind::Pipe { 16.0 } else { 12.0 };
+        let radius = check("radius", c.radius.unwrap_or(default_radius), 1.0, 1e4, false)?;
+        let rr = radius.round() as usize;
+        let length = match c.domain {
+            Some(d) => d,
+            None => match kind {
+                SceneKind::Shear => [10 * rr, 5 * rr, 10 * rr],
+                SceneKind::Pipe => [8 * rr, 4 * rr, 4 * rr],
+                SceneKind::Periodic => [32, 32, 32],
+            },
+        };
+        for (a, &l) in length.iter().enumerate() {
+            check(&format!("domain[{a}]"), l as f64, 4.0, 4096.0, false)?;
+        }
+        let boundary = match kind {
+            SceneKind::Shear => [Boundary::Periodic, Boundary::Periodic, Boundary::Wall],
+            SceneKind::Pipe => [Boundary::Periodic, Boundary::Wall, Boundary::Wall],
+            SceneKind::Periodic => [Boundary::Periodic; 3],
+        };
+        let grid = Grid::new(length, boundary);
+        let [lx, ly, lz] = length.map(|l| l as f64);
+        if kind == SceneKind::Pipe && length[1] != length[2] {
+            return Err(Error::invalid(format!("pipe `domain` must have Ly = Lz (a square section), got {ly} × {lz}")));
+        }
+
+        // The drive.
+        let (mut wall_velocity, mut pressure_drop, re, drive_scale, time_length);
+        match kind {
+            SceneKind::Shear => {
+                exclusive(("Re", c.re.is_some()), ("wall_velocity", c.wall_velocity.is_some()))?;
+                if c.pressure_drop.is_some() {
+                    return Err(Error::invalid("`pressure_drop` applies to the pipe and periodic scenes, not shear"));
+                }
+                wall_velocity = match c.wall_velocity {
+                    Some(u) => check("wall_velocity", u, 0.0, speed_limit(nu), false)?,
+                    None => {
+                        let re = check("Re", c.re.unwrap_or(0.025), 0.0, 1e4, true)?;
+                        re * nu / (radius * radius) * lz / 2.0
+                    }
+                };
+                pressure_drop = 0.0;
+                let gamma = 2.0 * wall_velocity / lz;
+                re = gamma * radius * radius / nu;
+                drive_scale = gamma;
+                time_length = 1.0;
+            }
+            SceneKind::Pipe => {
+                exclusive(("Re", c.re.is_some()), ("pressure_drop", c.pressure_drop.is_some()))?;
+                if c.wall_velocity.is_some() {
+                    return Err(Error::invalid("`wall_velocity` applies to the shear scene, not pipe"));
+                }
+                let h = ly;
+                let mean = match c.pressure_drop {
+                    Some(dp) => DUCT_MEAN * h * h * check("pressure_drop", dp, 0.0, 1e3, false)? / lx / nu,
+                    None => check("Re", c.re.unwrap_or(0.71), 0.0, 1e4, true)? * nu / h,
+                };
+                pressure_drop = mean * nu / (DUCT_MEAN * h * h) * lx;
+                wall_velocity = 0.0;
+                re = h * mean / nu;
+                drive_scale = mean;
+                time_length = if shape == ShapeKind::None { h / 2.0 } else { 2.0 * radius };
+            }
+            SceneKind::Periodic => {
+                if c.wall_velocity.is_some() || c.re.is_some() {
+                    return Err(Error::invalid("the periodic scene takes `pressure_drop` or `initial_velocity`, not `wall_velocity` or `Re`"));
+                }
+                pressure_drop = check("pressure_drop", c.pressure_drop.unwrap_or(0.0), 0.0, 1e3, false)?;
+                wall_velocity = 0.0;
+                re = f64::NAN;
+                drive_scale = 1.0;
+                time_length = 1.0;
+            }
+        }
+        let peak = match kind {
+            SceneKind::Shear => wall_velocity,
+            SceneKind::Pipe => DUCT_PEAK_TO_MEAN * drive_scale,
+            SceneKind::Periodic => c.initial_velocity.map_or(0.0, |u| u.iter().map(|v| v * v).sum::<f64>().sqrt()),
+        };
+        if peak > speed_limit(nu) {
+            return Err(Error::invalid(format!(
+                "predicted peak speed |u| = {peak:.4} exceeds the stable limit {:.4} = 0.1 + 0.5·nu at nu = {nu}; \
+                 lower `Re` (or the drive) or raise `nu`",
+                speed_limit(nu)
+            )));
+        }
+        if kind != SceneKind::Periodic && drive_scale <= 0.0 {
+            return Err(Error::invalid("the scene has no drive: `Re`, `wall_velocity` or `pressure_drop` must be positive"));
+        }
+        let steps_per_time = time_length / drive_scale;
+        wall_velocity = if kind == SceneKind::Shear { wall_velocity } else { 0.0 };
+        pressure_drop = if kind == SceneKind::Shear { 0.0 } else { pressure_drop };
+
+        let initial_velocity = match (kind, c.initial_velocity) {
+            (SceneKind::Periodic, Some(u)) => {
+                for (a, &v) in u.iter().enumerate() {
+                    check(&format!("initial_velocity[{a}]"), v, -1.0, 1.0, false)?;
+                }
+                u
+            }
+            (_, Some(_)) => return Err(Error::invalid("`initial_velocity` applies to the periodic scene only")),
+            (_, None) => [0.0; 3],
+        };
+
+        let body = Self::resolve_body(c, kind, shape, radius, &grid, nu, drive_scale)?;
+        let g = match (&body, kind) {
+            (Some(b), SceneKind::Shear) => nu * drive_scale * b.radius / b.k1,
+            (Some(b), SceneKind::Pipe) => nu * drive_scale / b.k1,
+            _ => f64::NAN,
+        };
+        let threads = match c.threads {
+            Some(t) => check("threads", t as f64, 1.0, 256.0, false)? as usize,
+            None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+        };
+        let equilibration_steps = c.equilibration_steps.unwrap_or(if phase_field { 200 } else { 0 });
+        Ok(Scene {
+            config,
+            kind,
+            grid,
+            nu,
+            viscosity_ratio: eta,
+            phase_field,
+            wall_velocity,
+            pressure_drop,
+            re,
+            drive_scale,
+            steps_per_time,
+            body,
+            g,
+            initial_velocity,
+            equilibration_steps,
+            threads,
+        })
+    }
+
+    /// The body's moduli, size and place.
+    fn resolve_body(
+        c: &SceneConfig,
+        kind: SceneKind,
+        shape: ShapeKind,
+        radius: f64,
+        grid: &Grid,
+        nu: f64,
+        drive: f64,
+    ) -> Result<Option<BodySpec>> {
+        if shape == ShapeKind::None {
+            return Ok(None);
+        }
+        exclusive(("G", c.g.is_some()), ("K1", c.k1.is_some()))?;
+        let scale = match kind {
+            SceneKind::Shear => nu * drive * radius,
+            SceneKind::Pipe => nu * drive,
+            SceneKind::Periodic => 0.0,
+        };
+        let k1 = match (c.k1, c.g) {
+            (Some(k), _) => check("K1", k, 0.0, 1e3, true)?,
+            (None, Some(g)) if kind != SceneKind::Periodic => scale / check("G", g, 0.0, 1e6, true)?,
+            (None, Some(_)) => return Err(Error::invalid("`G` needs a drive; the periodic scene takes `K1`")),
+            (None, None) => match kind {
+                SceneKind::Shear => scale / 0.075,
+                SceneKind::Pipe => 1.5e-5,
+                SceneKind::Periodic => 1e-3,
+            },
+        };
+        let pipe = kind == SceneKind::Pipe;
+        let c_a = check("C_a", c.c_a.unwrap_or(if pipe { 0.01 } else { 1.0 }), 0.0, 1e4, false)?;
+        let c_area = check("C_A", c.c_area.unwrap_or(1.0), 0.0, 1e4, false)?;
+        let c_v = check("C_V", c.c_v.unwrap_or(1.0), 0.0, 1e4, false)?;
+        let mesh_level = match c.mesh_level {
+            Some(n) => check("mesh_level", n as f64, 1.0, 7.0, false)? as u32,
+            None => crate::membrane::mesh::default_level(radius),
+        };
+        let offset = check("offset_z", c.offset_z.unwrap_or(0.0), -1.0, 1.0, false)?;
+        if offset != 0.0 && !pipe {
+            return Err(Error::invalid("`offset_z` applies to the pipe scene only"));
+        }
+        let l = grid.length.map(|v| v as f64);
+        let center = [l[0] / 2.0, l[1] / 2.0, l[2] / 2.0 * (1.0 + offset)];
+        // The body must clear every wall by two lattice units.
+        for a in 0..3 {
+            if grid.boundary[a] == Boundary::Wall && (center[a] - radius < 2.0 || center[a] + radius > l[a] - 2.0) {
+                return Err(Error::invalid(format!(
+                    "the body (radius {radius}, centre {:.2} on axis {a}) does not clear the walls at 0 and {} by 2Δx; \
+                     shrink `radius` or `offset_z`, or enlarge `domain`",
+                    center[a], l[a]
+                )));
+            }
+            if 2.0 * radius + 2.0 > l[a] {
+                return Err(Error::invalid(format!("`domain`[{a}] = {} is too small for a body of radius {radius}", l[a])));
+            }
+        }
+        let disk_axis = match c.disk_axis {
+            Some(AxisName::X) => 0,
+            Some(AxisName::Y) => 1,
+            Some(AxisName::Z) => 2,
+            None => if pipe { 0 } else { 2 },
+        };
+        Ok(Some(BodySpec { shape, radius, mesh_level, center, disk_axis, k1, c_a, c_area, c_v }))
+    }
+}

@@ -1,0 +1,72 @@
+//! Errors of the whole crate: one [`Error`] with a public, non-exhaustive [`ErrorKind`] and a
+//! message that names the parameter, its value and the allowed range, or the step, the place
+//! and the likely cause.
+
+use std::fmt;
+
+/// What went wrong, for programs that react to it (the C ABI maps each to a status code).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum ErrorKind {
+    /// A scene or an input is malformed, out of range or predicted unstable.
+    InvalidInput,
+    /// The run blew up or left the method's range; the simulation refuses further steps.
+    Unstable,
+    /// A call came in the wrong order (e.g. a step after a blow-up).
+    WrongState,
+    /// A file could not be read or written.
+    Io,
+    /// A bug: a panic caught at a boundary.
+    Internal,
+}
+
+/// An error with its kind and a message for a person.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Error {
+    kind: ErrorKind,
+    message: String,
+}
+
+impl Error {
+    /// An error of `kind` with `message`.
+    pub fn new(kind: ErrorKind, message: impl Into<String>) -> Self {
+        Error { kind, message: message.into() }
+    }
+
+    /// An [`ErrorKind::InvalidInput`] error for parameter `name` with `value` outside `range`.
+    pub fn out_of_range(name: &str, value: impl fmt::Display, range: &str) -> Self {
+        Error::new(ErrorKind::InvalidInput, format!("parameter `{name}` = {value} is out of range: {range}"))
+    }
+
+    /// An [`ErrorKind::InvalidInput`] error with a free message.
+    pub fn invalid(message: impl Into<String>) -> Self {
+        Error::new(ErrorKind::InvalidInput, message)
+    }
+
+    /// The kind.
+    pub fn kind(&self) -> ErrorKind {
+        self.kind
+    }
+
+    /// The message.
+    pub fn message(&self) -> &str {
+        &self.message
+    }
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for Error {}
+
+impl From<std::io::Error> for Error {
+    fn from(e: std::io::Error) -> Self {
+        Error::new(ErrorKind::Io, e.to_string())
+    }
+}
+
+/// Result with the crate's [`Error`].
+pub type Result<T> = std::result::Result<T, Error>;
