@@ -1,0 +1,165 @@
+//! Stability watchdog for the membrane mesh: catches a blow-up at the membrane
+//! before it spreads into the fluid, and says which element failed and why.
+//!
+//! Checks, in this order (the first failure is returned):
+//! 1. every position is finite;
+//! 2. every edge is shorter than `max_stretch · l_m0`;
+//! 3. no triangle has collapsed (`A_e < min_area_ratio · A_e0`);
+//! 4. no triangle is inverted: its normal must not oppose its reference outward normal
+//!    *co-rotated* with the body. The body rotation is the best-fit (Kabsch) rotation of
+//!    the reference vertices onto the current ones, so a capsule that tumbles or
+//!    tank-treads is not reported; a triangle is inverted when `n_e · (R n_e0) < 0`.
+//!
+//! Limitation: the co-rotated test compares each triangle with one rigid rotation of
+//! the whole body, so under very large non-rigid deformation (a normal turned by more
+//! than 90° while the surface stays valid) it can report a false inversion.
+
+use nalgebra::{Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
+
+use super::energy::{Membrane, Reference};
+use super::mesh::Mesh;
+
+/// Thresholds of the watchdog.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct WatchLimits {
+    /// Largest allowed `l_m / l_m0` (default 3).
+    pub max_stretch: f64,
+    /// Smallest allowed `A_e / A_e0` (default 1e-3).
+    pub min_area_ratio: f64,
+}
+
+impl Default for WatchLimits {
+    fn default() -> Self {
+        WatchLimits { max_stretch: 3.0, min_area_ratio: 1e-3 }
+    }
+}
+
+/// What went wrong, where, and the offending value.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum MeshFault {
+    /// A vertex position has a NaN or infinite component.
+    #[error(
+        "vertex {vertex} position is not finite ({x}, {y}, {z}); the force or velocity \
+         blew up earlier: lower G / raise K^1, shorten the time step, or refine the mesh",
+        x = position[0], y = position[1], z = position[2]
+    )]
+    NonFinite {
+        /// Vertex index.
+        vertex: usize,
+        /// The position found.
+        position: [f64; 3],
+    },
+    /// An edge exceeded `max_stretch · l_m0`.
+    #[error(
+        "edge {edge} stretched to {ratio:.3} x its rest length (limit {limit}); \
+         lower G / raise K^1 (smaller capillary number) or refine the mesh"
+    )]
+    Overstretched {
+        /// Edge index.
+        edge: usize,
+        /// `l_m / l_m0`.
+        ratio: f64,
+        /// The limit that was exceeded.
+        limit: f64,
+    },
+    /// A triangle's area fell below `min_area_ratio · A_e0`.
+    #[error(
+        "triangle {triangle} collapsed to {ratio:.3e} x its rest area (limit {limit:.1e}); \
+         raise C_a (local area stiffness) or K^1, lower G, or refine the mesh"
+    )]
+    Collapsed {
+        /// Triangle index.
+        triangle: usize,
+        /// `A_e / A_e0`.
+        ratio: f64,
+        /// The limit.
+        limit: f64,
+    },
+    /// A triangle's normal points inward relative to its co-rotated reference normal.
+    #[error(
+        "triangle {triangle} is inverted (cosine {cosine:.3} between its normal and the \
+         co-rotated outward reference normal); lower G / raise K^1 or C_a, or refine the mesh"
+    )]
+    Inverted {
+        /// Triangle index.
+        triangle: usize,
+        /// Cosine between current and co-rotated reference unit normals (< 0).
+        cosine: f64,
+    },
+}
+
+/// Checks `mesh` against `reference` (see the module doc for the order of checks).
+pub fn check(mesh: &Mesh, reference: &Reference, limits: &WatchLimits) -> Result<(), MeshFault> {
+    check_finite(mesh)?;
+    check_edges(mesh, reference, limits.max_stretch)?;
+    check_areas(mesh, reference, limits.min_area_ratio)?;
+    check_orientation(mesh, reference)
+}
+
+impl Membrane {
+    /// Runs the watchdog ([`check`]) on this membrane.
+    pub fn check(&self, limits: &WatchLimits) -> Result<(), MeshFault> {
+        check(&self.mesh, &self.reference, limits)
+    }
+}
+
+fn check_finite(mesh: &Mesh) -> Result<(), MeshFault> {
+    match mesh.positions.iter().position(|p| !p.iter().all(|x| x.is_finite())) {
+        Some(vertex) => {
+            let p = mesh.positions[vertex];
+            Err(MeshFault::NonFinite { vertex, position: [p.x, p.y, p.z] })
+        }
+        None => Ok(()),
+    }
+}
+
+fn check_edges(mesh: &Mesh, reference: &Reference, limit: f64) -> Result<(), MeshFault> {
+    for (edge, l0) in reference.edge_lengths.iter().enumerate() {
+        let ratio = mesh.edge_length(edge) / l0;
+        if ratio > limit {
+            return Err(MeshFault::Overstretched { edge, ratio, limit });
+        }
+    }
+    Ok(())
+}
+
+fn check_areas(mesh: &Mesh, reference: &Reference, limit: f64) -> Result<(), MeshFault> {
+    for (triangle, a0) in reference.triangle_areas.iter().enumerate() {
+        let ratio = mesh.triangle_area(triangle) / a0;
+        if ratio < limit {
+            return Err(MeshFault::Collapsed { triangle, ratio, limit });
+        }
+    }
+    Ok(())
+}
+
+fn check_orientation(mesh: &Mesh, reference: &Reference) -> Result<(), MeshFault> {
+    let rotation = best_rotation(&reference.positions, &mesh.positions);
+    for (triangle, &[a, b, c]) in mesh.triangles.iter().enumerate() {
+        let p0 = |i: u32| reference.positions[i as usize];
+        let n0 = rotation * (p0(b) - p0(a)).cross(&(p0(c) - p0(a)));
+        let n = mesh.normal(triangle);
+        let cosine = n.dot(&n0) / (n.norm() * n0.norm());
+        if cosine < 0.0 {
+            return Err(MeshFault::Inverted { triangle, cosine });
+        }
+    }
+    Ok(())
+}
+
+/// Rotation `R` minimising `Σ |R (x0_j − c0) − (x_j − c)|²` (Kabsch): with
+/// `H = Σ (x − c)(x0 − c0)ᵀ = U S Vᵀ`, `R = U diag(1, 1, det(U Vᵀ)) Vᵀ`.
+pub fn best_rotation(reference: &[Vector3<f64>], current: &[Vector3<f64>]) -> Matrix3<f64> {
+    let mean = |xs: &[Vector3<f64>]| xs.iter().sum::<Vector3<f64>>() / xs.len() as f64;
+    let (c0, c) = (mean(reference), mean(current));
+    let h = reference
+        .iter()
+        .zip(current)
+        .fold(Matrix3::zeros(), |h, (x0, x)| h + (x - c) * (x0 - c0).transpose());
+    let svd = h.svd(true, true);
+    let (u, v_t) = (svd.u.expect("u requested"), svd.v_t.expect("v_t requested"));
+    let d = (u * v_t).determinant().signum();
+    u * Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, d)) * v_t
+}
