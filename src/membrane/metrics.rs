@@ -43,7 +43,11 @@ pub fn moments(mesh: &Mesh) -> Moments {
             * (v / 20.0);
     }
     let d = first / volume;
-    Moments { volume, centroid: p + d, second_moment: second - d * d.transpose() * volume }
+    Moments {
+        volume,
+        centroid: p + d,
+        second_moment: second - d * d.transpose() * volume,
+    }
 }
 
 /// Shape measures of one step.

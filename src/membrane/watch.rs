@@ -31,7 +31,10 @@ pub struct WatchLimits {
 
 impl Default for WatchLimits {
     fn default() -> Self {
-        WatchLimits { max_stretch: 3.0, min_area_ratio: 1e-3 }
+        WatchLimits {
+            max_stretch: 3.0,
+            min_area_ratio: 1e-3,
+        }
     }
 }
 
@@ -106,10 +109,17 @@ impl Membrane {
 }
 
 fn check_finite(mesh: &Mesh) -> Result<(), MeshFault> {
-    match mesh.positions.iter().position(|p| !p.iter().all(|x| x.is_finite())) {
+    match mesh
+        .positions
+        .iter()
+        .position(|p| !p.iter().all(|x| x.is_finite()))
+    {
         Some(vertex) => {
             let p = mesh.positions[vertex];
-            Err(MeshFault::NonFinite { vertex, position: [p.x, p.y, p.z] })
+            Err(MeshFault::NonFinite {
+                vertex,
+                position: [p.x, p.y, p.z],
+            })
         }
         None => Ok(()),
     }
@@ -129,7 +139,11 @@ fn check_areas(mesh: &Mesh, reference: &Reference, limit: f64) -> Result<(), Mes
     for (triangle, a0) in reference.triangle_areas.iter().enumerate() {
         let ratio = mesh.triangle_area(triangle) / a0;
         if ratio < limit {
-            return Err(MeshFault::Collapsed { triangle, ratio, limit });
+            return Err(MeshFault::Collapsed {
+                triangle,
+                ratio,
+                limit,
+            });
         }
     }
     Ok(())
@@ -157,7 +171,9 @@ pub fn best_rotation(reference: &[Vector3<f64>], current: &[Vector3<f64>]) -> Ma
     let h = reference
         .iter()
         .zip(current)
-        .fold(Matrix3::zeros(), |h, (x0, x)| h + (x - c) * (x0 - c0).transpose());
+        .fold(Matrix3::zeros(), |h, (x0, x)| {
+            h + (x - c) * (x0 - c0).transpose()
+        });
     let svd = h.svd(true, true);
     let (u, v_t) = (svd.u.expect("u requested"), svd.v_t.expect("v_t requested"));
     let d = (u * v_t).determinant().signum();
