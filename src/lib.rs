@@ -7,3 +7,13 @@ pub mod grid;
 pub mod lattice;
 pub mod membrane;
 pub mod real;
+pub mod config;
+pub mod coupling;
+pub mod error;
+pub mod sim;
+pub mod watchdog;
+
+pub use config::{Scene, SceneConfig};
+pub use error::{Error, ErrorKind, Result};
+pub use sim::{Observables, Simulation};
+pub mod trace;

@@ -1,0 +1,75 @@
+//! Coupling of the membrane particles and the lattice (§2.2): trilinear interpolation of
+//! the fluid velocity to a particle, Eq. (2.6), and spreading of its force to the eight
+//! nodes of the cube that contains it, Eqs. (2.7)–(2.9).
+//!
+//! Particle positions are kept unwrapped on periodic axes (a body may travel many domain
+//! lengths down a pipe); the cube's node indices are wrapped here.
+
+use crate::fluid::{Fluid, NodeForce};
+use crate::grid::{Boundary, Grid};
+use crate::real::Real;
+use nalgebra::Vector3;
+
+/// The cube of lattice nodes around a point and the trilinear weights ω(Ψ) of Fig. 4:
+/// each weight is the volume of the cuboid diagonally opposite its node.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cube {
+    /// Real node coordinates of the 8 corners.
+    pub nodes: [[usize; 3]; 8],
+    /// Weights, summing to 1.
+    pub weights: [f64; 8],
+}
+
+/// Lower corner index on one axis and the fractional offset from it.
+fn axis_cell(grid: &Grid, axis: usize, r: f64) -> (usize, usize, f64) {
+    let n = grid.n[axis];
+    let fl = r.floor();
+    let frac = r - fl;
+    match grid.boundary[axis] {
+        Boundary::Periodic => {
+            let i0 = (fl as i64).rem_euclid(n as i64) as usize;
+            let i1 = if i0 + 1 == n { 0 } else { i0 + 1 };
+            (i0, i1, frac)
+        }
+        Boundary::Wall => {
+            let i0 = (fl.max(0.0) as usize).min(n - 2);
+            (i0, i0 + 1, r - i0 as f64)
+        }
+    }
+}
+
+/// The cube containing point `r` (lattice coordinates).
+pub fn cube(grid: &Grid, r: &Vector3<f64>) -> Cube {
+    let cells: [(usize, usize, f64); 3] = std::array::from_fn(|a| axis_cell(grid, a, r[a]));
+    let mut nodes = [[0; 3]; 8];
+    let mut weights = [0.0; 8];
+    for (k, (node, w)) in nodes.iter_mut().zip(weights.iter_mut()).enumerate() {
+        let mut weight = 1.0;
+        for a in 0..3 {
+            let upper = (k >> a) & 1 == 1;
+            let (i0, i1, f) = cells[a];
+            node[a] = if upper { i1 } else { i0 };
+            weight *= if upper { f } else { 1.0 - f };
+        }
+        *w = weight;
+    }
+    Cube { nodes, weights }
+}
+
+/// Fluid velocity at point `r` by trilinear interpolation, Eq. (2.6).
+pub fn interpolate<R: Real>(fluid: &Fluid<R>, r: &Vector3<f64>) -> Vector3<f64> {
+    let c = cube(&fluid.grid, r);
+    let mut u = Vector3::zeros();
+    for (node, w) in c.nodes.iter().zip(c.weights) {
+        u += Vector3::from(fluid.velocity(*node)) * w;
+    }
+    u
+}
+
+/// Appends the eight node shares `ω(Ψ) F` of force `f` at point `r`, Eqs. (2.7)–(2.8).
+pub fn spread(grid: &Grid, r: &Vector3<f64>, f: &Vector3<f64>, out: &mut Vec<NodeForce>) {
+    let c = cube(grid, r);
+    for (node, w) in c.nodes.iter().zip(c.weights) {
+        out.push(NodeForce { node: *node, force: [f.x * w, f.y * w, f.z * w] });
+    }
+}

@@ -1,0 +1,656 @@
+//! [`Simulation`]: the one type every front end (CLI, C ABI, FMU, Python, trace) drives.
+//!
+//! A lattice step follows §2.4 of the paper, as named stages timed by [`Counters`]:
+//!
+//! 1. **move**: particle velocities by trilinear interpolation (2.6), positions by (2.5);
+//! 2. **fluid**: φ (if needed) and the flow, Eqs. (2.10)–(2.21), with the node forces F(x, t);
+//! 3. **forces**: membrane forces F_j(t+Δt) (2.1)–(2.4), spread to the nodes (2.7)–(2.9);
+//! 4. **measure**: D_xz, inclination, centroid, A/A0, V/V0, and the watchdog.
+//!
+//! Scene time t* is the paper's (tΓ in shear, tū/D in the pipe). [`Simulation::advance`]
+//! runs whole lattice steps up to the requested time and carries the remainder, so repeated
+//! calls never drift. A blow-up stops the run with an [`ErrorKind::Unstable`] error, keeps the
+//! last good observables, and every later step returns the same error.
+
+use crate::config::{BodySpec, Scene, SceneConfig, SceneKind, ShapeKind};
+use crate::coupling;
+use crate::error::{Error, ErrorKind, Result};
+use crate::fluid::{Fluid, FluidParams, NodeForce, StepReport};
+use crate::membrane::{Membrane, Mesh, Moduli, Shape, WatchLimits, measure};
+use crate::watchdog;
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+use std::time::{Duration, Instant};
+
+/// What a front end reads after each step.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Observables {
+    /// Scene time t* (the sum of the spans requested by [`Simulation::advance`]).
+    pub time: f64,
+    /// Lattice steps since the drive started.
+    pub steps: u64,
+    /// Taylor parameter D_xz (0 without a body).
+    pub d_xz: f64,
+    /// Inclination of the major axis to x in the x–z plane, radians.
+    pub inclination: f64,
+    /// Centroid as fractions of the domain, `x/L_x, y/L_y, z/L_z` (unwrapped on periodic axes).
+    pub centroid: [f64; 3],
+    /// A/A0.
+    pub area: f64,
+    /// V/V0.
+    pub volume: f64,
+    /// Largest |u| over the fluid nodes.
+    pub max_velocity: f64,
+    /// Position of the marker particle (lattice coordinates).
+    pub marker: [f64; 3],
+    /// Total φ over the fluid, when computed (else NaN).
+    pub phi_total: f64,
+}
+
+/// Wall-clock time spent in each stage of the step.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Counters {
+    /// Stage 1: interpolation and particle motion.
+    pub moving: Duration,
+    /// Stage 2: the fluid.
+    pub fluid: Duration,
+    /// Stage 3: membrane forces and spreading.
+    pub forces: Duration,
+    /// Stage 4: measurements and watchdog.
+    pub measuring: Duration,
+    /// Lattice steps counted.
+    pub steps: u64,
+}
+
+/// Something that records a run (the MCAP trace writer): told of every input change and of
+/// the end of every [`Simulation::advance`] call. An error from it is returned by the call
+/// that triggered it; the simulation's state is unaffected.
+pub trait Recorder: Send {
+    /// The inputs changed (they are already applied to `sim`).
+    fn inputs_changed(&mut self, sim: &Simulation) -> Result<()>;
+    /// `sim` finished an `advance` (a communication step) or `run_steps` call.
+    fn advanced(&mut self, sim: &Simulation) -> Result<()>;
+    /// Flush and close; called once, by [`Simulation::set_recorder`] or on drop.
+    fn finish(&mut self) -> Result<()>;
+}
+
+/// The membrane and its per-step scratch.
+#[derive(Clone, Debug)]
+struct Body {
+    membrane: Membrane,
+    velocities: Vec<Vector3<f64>>,
+    forces: Vec<Vector3<f64>>,
+    node_forces: Vec<NodeForce>,
+    marker: usize,
+    limits: WatchLimits,
+}
+
+/// The runtime inputs, as ratios of the scene's nominal drive.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Inputs {
+    /// Wall speed over the nominal u_w (1 = nominal, 0 = off, < 0 reversed).
+    pub wall_velocity: f64,
+    /// Pressure drop over the nominal Δp.
+    pub pressure_drop: f64,
+}
+
+/// A rayon pool owned by one simulation whose threads are joined when it is dropped, so no
+/// worker outlives the instance (a host may unload the library right after).
+struct Workers {
+    pool: Option<rayon::ThreadPool>,
+    handles: std::sync::Arc<std::sync::Mutex<Vec<std::thread::JoinHandle<()>>>>,
+}
+
+impl Workers {
+    fn new(threads: usize) -> Result<Self> {
+        let handles = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
+        let sink = handles.clone();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .spawn_handler(move |t| {
+                let h = std::thread::Builder::new().name(format!("capsule-lbm-{}", t.index())).spawn(|| t.run())?;
+                sink.lock().expect("worker list").push(h);
+                Ok(())
+            })
+            .build()
+            .map_err(|e| Error::new(ErrorKind::Internal, format!("thread pool: {e}")))?;
+        Ok(Workers { pool: Some(pool), handles })
+    }
+
+    fn install<T: Send>(&self, f: impl FnOnce() -> T + Send) -> T {
+        self.pool.as_ref().expect("pool lives until drop").install(f)
+    }
+}
+
+impl Drop for Workers {
+    fn drop(&mut self) {
+        drop(self.pool.take());
+        let handles = std::mem::take(&mut *self.handles.lock().unwrap_or_else(|e| e.into_inner()));
+        for h in handles {
+            let _ = h.join();
+        }
+    }
+}
+
+/// The simulation: scene, fluid, body, inputs, clock and watchdog state.
+pub struct Simulation {
+    scene: Scene,
+    fluid: Fluid<f64>,
+    body: Option<Body>,
+    inputs: Inputs,
+    obs: Observables,
+    /// Reference area and volume (A0, V0).
+    reference: (f64, f64),
+    fault: Option<Error>,
+    counters: Counters,
+    recorder: Option<Box<dyn Recorder>>,
+    workers: Workers,
+}
+
+impl Drop for Simulation {
+    fn drop(&mut self) {
+        if let Some(mut r) = self.recorder.take() {
+            let _ = r.finish();
+        }
+    }
+}
+
+/// Version of the snapshot format written by [`Simulation::snapshot`].
+pub const SNAPSHOT_VERSION: u32 = 1;
+
+/// Everything needed to continue a run bit for bit.
+#[derive(Serialize, Deserialize)]
+struct Snapshot {
+    version: u32,
+    config: SceneConfig,
+    inputs: Inputs,
+    obs: Observables,
+    flow: Vec<f64>,
+    phi: Option<Vec<f64>>,
+    positions: Option<Vec<[f64; 3]>>,
+    node_forces: Option<Vec<([usize; 3], [f64; 3])>>,
+    fault: Option<String>,
+}
+
+impl Simulation {
+    /// A simulation of `json` (None or "" = the embedded default scene).
+    pub fn from_json(json: Option<&str>) -> Result<Self> {
+        Self::new(Scene::resolve(SceneConfig::from_json(json)?)?)
+    }
+
+    /// A simulation of a resolved scene: builds the body, equilibrates at rest for the
+    /// scene's `equilibration_steps`, then starts the drive at t* = 0.
+    pub fn new(scene: Scene) -> Result<Self> {
+        let mut sim = Self::build(scene)?;
+        sim.equilibrate()?;
+        Ok(sim)
+    }
+
+    fn build(scene: Scene) -> Result<Self> {
+        let workers = Workers::new(scene.threads)?;
+        let body = scene.body.as_ref().map(make_body);
+        let phi0 = initial_phase(&scene, body.as_ref().map(|b| &b.membrane));
+        let params = FluidParams {
+            nu: scene.nu,
+            viscosity_ratio: scene.viscosity_ratio,
+            phase_field: scene.phase_field,
+            eos: Default::default(),
+            body_force: [0.0; 3],
+            wall_velocity: [[[0.0; 3]; 2]; 3],
+        };
+        let mut fluid = Fluid::new(scene.grid.clone(), params, phi0);
+        let u0 = scene.initial_velocity;
+        if u0 != [0.0; 3] {
+            fluid.set_velocity(|_| u0);
+        }
+        let reference = body.as_ref().map_or((1.0, 1.0), |b| (b.membrane.reference.area, b.membrane.reference.volume));
+        let mut sim = Simulation {
+            scene,
+            fluid,
+            body,
+            inputs: Inputs { wall_velocity: 0.0, pressure_drop: 0.0 },
+            obs: Observables::default(),
+            reference,
+            fault: None,
+            counters: Counters::default(),
+            recorder: None,
+            workers,
+        };
+        sim.spread_forces();
+        sim.measure(None);
+        Ok(sim)
+    }
+
+    /// Rest steps (drive off), then the nominal drive.
+    fn equilibrate(&mut self) -> Result<()> {
+        self.apply_inputs();
+        for _ in 0..self.scene.equilibration_steps {
+            self.lattice_step()?;
+        }
+        self.obs.steps = 0;
+        self.obs.time = 0.0;
+        let nominal = match self.scene.kind {
+            SceneKind::Shear => Inputs { wall_velocity: 1.0, pressure_drop: 0.0 },
+            _ => Inputs { wall_velocity: 0.0, pressure_drop: 1.0 },
+        };
+        self.inputs = nominal;
+        self.apply_inputs();
+        self.measure(None);
+        Ok(())
+    }
+
+    /// The resolved scene.
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    /// The current inputs.
+    pub fn inputs(&self) -> Inputs {
+        self.inputs
+    }
+
+    /// The latest observables (those of the last good step).
+    pub fn observables(&self) -> &Observables {
+        &self.obs
+    }
+
+    /// Time spent per stage so far.
+    pub fn counters(&self) -> &Counters {
+        &self.counters
+    }
+
+    /// The error that stopped the run, if any.
+    pub fn fault(&self) -> Option<&Error> {
+        self.fault.as_ref()
+    }
+
+    /// The fluid (read-only).
+    pub fn fluid(&self) -> &Fluid<f64> {
+        &self.fluid
+    }
+
+    /// Sets the wall speed as a ratio of the nominal u_w (shear; no effect elsewhere).
+    pub fn set_wall_velocity(&mut self, ratio: f64) -> Result<()> {
+        let limit = crate::config::speed_limit(self.scene.nu);
+        let uw = self.scene.wall_velocity;
+        if !ratio.is_finite() || (ratio * uw).abs() > limit {
+            let max = if uw > 0.0 { limit / uw } else { f64::INFINITY };
+            return Err(Error::out_of_range("wall_velocity", ratio, &format!("finite, |ratio| ≤ {max:.4} (|u_w| ≤ {limit:.4})")));
+        }
+        self.inputs.wall_velocity = ratio;
+        self.apply_inputs();
+        self.notify(|r, s| r.inputs_changed(s))
+    }
+
+    /// Sets the pressure drop as a ratio of the nominal Δp (pipe, periodic; no effect in shear).
+    pub fn set_pressure_drop(&mut self, ratio: f64) -> Result<()> {
+        let limit = crate::config::speed_limit(self.scene.nu);
+        let peak = crate::config::DUCT_PEAK_TO_MEAN * self.scene.drive_scale;
+        let max = if self.scene.kind == SceneKind::Pipe { limit / peak } else { 1e6 };
+        if !ratio.is_finite() || ratio.abs() > max {
+            return Err(Error::out_of_range("pressure_drop", ratio, &format!("finite, |ratio| ≤ {max:.4}")));
+        }
+        self.inputs.pressure_drop = ratio;
+        self.apply_inputs();
+        self.notify(|r, s| r.inputs_changed(s))
+    }
+
+    fn apply_inputs(&mut self) {
+        let uw = self.scene.wall_velocity * self.inputs.wall_velocity;
+        let p = &mut self.fluid.params;
+        p.wall_velocity = [[[0.0; 3]; 2]; 3];
+        if self.scene.kind == SceneKind::Shear {
+            p.wall_velocity[2] = [[-uw, 0.0, 0.0], [uw, 0.0, 0.0]];
+        }
+        let lx = self.scene.grid.length[0] as f64;
+        p.body_force = [self.scene.pressure_drop * self.inputs.pressure_drop / lx, 0.0, 0.0];
+    }
+
+    /// Advances the scene time by `dt` (t* units), running whole lattice steps.
+    pub fn advance(&mut self, dt: f64) -> Result<()> {
+        if !dt.is_finite() || dt < 0.0 {
+            return Err(Error::out_of_range("dt", dt, "finite and ≥ 0"));
+        }
+        self.refuse_if_faulted()?;
+        let target = self.obs.time + dt;
+        let target_steps = (target * self.scene.steps_per_time + 1e-9).floor() as u64;
+        while self.obs.steps < target_steps {
+            self.lattice_step()?;
+        }
+        self.obs.time = target;
+        self.notify(|r, s| r.advanced(s))
+    }
+
+    /// Runs `n` lattice steps (scene time advances by `n / steps_per_time`).
+    pub fn run_steps(&mut self, n: u64) -> Result<()> {
+        self.refuse_if_faulted()?;
+        for _ in 0..n {
+            self.lattice_step()?;
+        }
+        self.obs.time = self.obs.steps as f64 / self.scene.steps_per_time;
+        self.notify(|r, s| r.advanced(s))
+    }
+
+    /// Installs (or, with `None`, removes) the recorder; a previous one is finished first.
+    pub fn set_recorder(&mut self, recorder: Option<Box<dyn Recorder>>) -> Result<()> {
+        let old = std::mem::replace(&mut self.recorder, recorder);
+        match old {
+            Some(mut r) => r.finish(),
+            None => Ok(()),
+        }
+    }
+
+    /// Whether a recorder is installed.
+    pub fn is_recording(&self) -> bool {
+        self.recorder.is_some()
+    }
+
+    /// Calls `f` on the recorder, if any, with read access to the simulation.
+    fn notify(&mut self, f: impl FnOnce(&mut dyn Recorder, &Simulation) -> Result<()>) -> Result<()> {
+        let Some(mut r) = self.recorder.take() else { return Ok(()) };
+        let result = f(r.as_mut(), self);
+        self.recorder = Some(r);
+        result
+    }
+
+    fn refuse_if_faulted(&self) -> Result<()> {
+        match &self.fault {
+            Some(e) => Err(Error::new(ErrorKind::Unstable, format!("the run has stopped: {e}"))),
+            None => Ok(()),
+        }
+    }
+
+    /// One lattice step, §2.4.
+    fn lattice_step(&mut self) -> Result<()> {
+        let t0 = Instant::now();
+        self.move_particles();
+        let t1 = Instant::now();
+        let report = {
+            let (fluid, forces) = (&mut self.fluid, self.body.as_ref().map_or(&[][..], |b| &b.node_forces[..]));
+            self.workers.install(|| fluid.step(forces))
+        };
+        let t2 = Instant::now();
+        self.spread_forces();
+        let t3 = Instant::now();
+        let step = self.obs.steps + 1;
+        let verdict = self.check(&report, step);
+        if verdict.is_ok() {
+            self.obs.steps = step;
+            self.measure(Some(&report));
+        }
+        let t4 = Instant::now();
+        let c = &mut self.counters;
+        c.moving += t1 - t0;
+        c.fluid += t2 - t1;
+        c.forces += t3 - t2;
+        c.measuring += t4 - t3;
+        c.steps += 1;
+        verdict.inspect_err(|e| self.fault = Some(e.clone()))
+    }
+
+    /// Stage 1: u_j(t) by (2.6), r_j(t+1) = r_j(t) + u_j(t) by (2.5).
+    fn move_particles(&mut self) {
+        let Some(b) = self.body.as_mut() else { return };
+        for (v, r) in b.velocities.iter_mut().zip(&b.membrane.mesh.positions) {
+            *v = coupling::interpolate(&self.fluid, r);
+        }
+        for (r, v) in b.membrane.mesh.positions.iter_mut().zip(&b.velocities) {
+            *r += v;
+        }
+    }
+
+    /// Stage 3: F_j by (2.4), spread to the nodes by (2.7)–(2.9).
+    fn spread_forces(&mut self) {
+        let Some(b) = self.body.as_mut() else { return };
+        b.membrane.forces(&mut b.forces);
+        b.node_forces.clear();
+        for (r, f) in b.membrane.mesh.positions.iter().zip(&b.forces) {
+            coupling::spread(&self.fluid.grid, r, f, &mut b.node_forces);
+        }
+    }
+
+    /// Stage 4a: the watchdog.
+    fn check(&self, report: &StepReport, step: u64) -> Result<()> {
+        watchdog::check_fluid(report, self.scene.nu, step)?;
+        if let Some(b) = &self.body {
+            b.membrane.check(&b.limits).map_err(|f| Error::new(ErrorKind::Unstable, format!("step {step}: {f}")))?;
+            watchdog::check_walls(&self.fluid.grid, &b.membrane.mesh.positions, step)?;
+        }
+        Ok(())
+    }
+
+    /// Stage 4b: the observables.
+    fn measure(&mut self, report: Option<&StepReport>) {
+        let l = self.scene.grid.length.map(|v| v as f64);
+        if let Some(r) = report {
+            self.obs.max_velocity = r.max_speed;
+            self.obs.phi_total = r.phi_total.unwrap_or(f64::NAN);
+        } else {
+            self.obs.phi_total = self.fluid.phi_total().unwrap_or(f64::NAN);
+        }
+        let Some(b) = &self.body else {
+            self.obs.centroid = [0.5; 3];
+            self.obs.area = 1.0;
+            self.obs.volume = 1.0;
+            return;
+        };
+        let s: Shape = measure(&b.membrane.mesh);
+        self.obs.d_xz = s.d_xz;
+        self.obs.inclination = s.inclination;
+        self.obs.centroid = std::array::from_fn(|a| s.centroid[a] / l[a]);
+        self.obs.area = s.area / self.reference.0;
+        self.obs.volume = s.volume / self.reference.1;
+        let m = b.membrane.mesh.positions[b.marker];
+        self.obs.marker = [m.x, m.y, m.z];
+    }
+
+    /// Fluid velocity at point `xyz` (lattice coordinates) by trilinear interpolation.
+    pub fn sample_velocity(&self, xyz: [f64; 3]) -> Result<[f64; 3]> {
+        let l = self.scene.grid.length;
+        for a in 0..3 {
+            if !xyz[a].is_finite() || (self.fluid.walled(a) && !(xyz[a] >= 0.0 && xyz[a] <= l[a] as f64)) {
+                return Err(Error::out_of_range(&format!("xyz[{a}]"), xyz[a], &format!("finite, in [0, {}] on a walled axis", l[a])));
+            }
+        }
+        let u = coupling::interpolate(&self.fluid, &Vector3::from(xyz));
+        Ok([u.x, u.y, u.z])
+    }
+
+    /// The membrane's current vertex positions (empty without a body).
+    pub fn vertices(&self) -> &[Vector3<f64>] {
+        self.body.as_ref().map_or(&[], |b| &b.membrane.mesh.positions)
+    }
+
+    /// The membrane's triangles (empty without a body).
+    pub fn triangles(&self) -> &[[u32; 3]] {
+        self.body.as_ref().map_or(&[], |b| &b.membrane.mesh.triangles)
+    }
+
+    /// Moves every membrane particle to `f(position)` (its reference state stays), then
+    /// recomputes the membrane forces. For tests and prescribed initial deformations.
+    pub fn deform_membrane(&mut self, f: impl Fn(Vector3<f64>) -> Vector3<f64>) {
+        if let Some(b) = self.body.as_mut() {
+            for r in b.membrane.mesh.positions.iter_mut() {
+                *r = f(*r);
+            }
+        }
+        self.spread_forces();
+        self.measure(None);
+    }
+
+    /// Real node counts `[nx, ny, nz]` of the fields returned below (walls included).
+    pub fn field_shape(&self) -> [usize; 3] {
+        self.fluid.grid.n
+    }
+
+    /// A copy of the velocity at every real node, C order `(x, y, z, component)`.
+    pub fn velocity_field(&self) -> Vec<f64> {
+        let [nx, ny, nz] = self.fluid.grid.n;
+        let mut out = Vec::with_capacity(nx * ny * nz * 3);
+        for x in 0..nx {
+            for y in 0..ny {
+                for z in 0..nz {
+                    out.extend_from_slice(&self.fluid.velocity([x, y, z]));
+                }
+            }
+        }
+        out
+    }
+
+    /// A copy of φ at every real node, C order `(x, y, z)`, when φ is computed.
+    pub fn phi_field(&self) -> Option<Vec<f64>> {
+        self.fluid.phase.as_ref()?;
+        let [nx, ny, nz] = self.fluid.grid.n;
+        let mut out = Vec::with_capacity(nx * ny * nz);
+        for x in 0..nx {
+            for y in 0..ny {
+                for z in 0..nz {
+                    out.push(self.fluid.phi([x, y, z]).unwrap_or(f64::NAN));
+                }
+            }
+        }
+        Some(out)
+    }
+
+    /// The plane `y = j` (real node index): velocity, C order `(x, z, component)`, and φ
+    /// `(x, z)` when computed.
+    pub fn slice_y(&self, j: usize) -> Result<(Vec<f64>, Option<Vec<f64>>)> {
+        let [nx, ny, nz] = self.fluid.grid.n;
+        if j >= ny {
+            return Err(Error::out_of_range("j", j, &format!("0 ≤ j < {ny}")));
+        }
+        let mut u = Vec::with_capacity(nx * nz * 3);
+        let mut phi = self.fluid.phase.as_ref().map(|_| Vec::with_capacity(nx * nz));
+        for x in 0..nx {
+            for z in 0..nz {
+                u.extend_from_slice(&self.fluid.velocity([x, j, z]));
+                if let Some(p) = phi.as_mut() {
+                    p.push(self.fluid.phi([x, j, z]).unwrap_or(f64::NAN));
+                }
+            }
+        }
+        Ok((u, phi))
+    }
+
+    /// The membrane, if any.
+    pub fn membrane(&self) -> Option<&Membrane> {
+        self.body.as_ref().map(|b| &b.membrane)
+    }
+
+    /// Serialises the full state (versioned, no pointers) for checkpoints and FMI states.
+    pub fn snapshot(&self) -> Vec<u8> {
+        let s = Snapshot {
+            version: SNAPSHOT_VERSION,
+            config: self.scene.config.clone(),
+            inputs: self.inputs,
+            obs: self.obs,
+            flow: self.fluid.flow.data.clone(),
+            phi: self.fluid.phase.as_ref().map(|p| p.phi.data.clone()),
+            positions: self.body.as_ref().map(|b| b.membrane.mesh.positions.iter().map(|p| [p.x, p.y, p.z]).collect()),
+            node_forces: self.body.as_ref().map(|b| b.node_forces.iter().map(|n| (n.node, n.force)).collect()),
+            fault: self.fault.as_ref().map(|e| e.message().to_string()),
+        };
+        postcard::to_allocvec(&s).expect("snapshot serialises")
+    }
+
+    /// Rebuilds a simulation from [`Simulation::snapshot`] bytes.
+    pub fn restore(bytes: &[u8]) -> Result<Self> {
+        let s: Snapshot =
+            postcard::from_bytes(bytes).map_err(|e| Error::invalid(format!("state bytes are not a capsule-lbm snapshot: {e}")))?;
+        if s.version != SNAPSHOT_VERSION {
+            return Err(Error::invalid(format!("snapshot version {} is not supported (this build reads {SNAPSHOT_VERSION})", s.version)));
+        }
+        let mut sim = Self::build(Scene::resolve(s.config.clone())?)?;
+        sim.load(s)?;
+        Ok(sim)
+    }
+
+    /// Overwrites this simulation's state with `bytes` from a simulation of the same scene.
+    pub fn restore_into(&mut self, bytes: &[u8]) -> Result<()> {
+        let s: Snapshot =
+            postcard::from_bytes(bytes).map_err(|e| Error::invalid(format!("state bytes are not a capsule-lbm snapshot: {e}")))?;
+        if s.config != self.scene.config {
+            return Err(Error::invalid("the state belongs to a different scene"));
+        }
+        self.load(s)
+    }
+
+    fn load(&mut self, s: Snapshot) -> Result<()> {
+        let bad = || Error::invalid("snapshot does not match the scene's sizes");
+        if s.flow.len() != self.fluid.flow.data.len() {
+            return Err(bad());
+        }
+        self.fluid.flow.data = s.flow;
+        match (self.fluid.phase.as_mut(), s.phi) {
+            (Some(p), Some(phi)) if phi.len() == p.phi.data.len() => p.phi.data = phi,
+            (None, None) => {}
+            _ => return Err(bad()),
+        }
+        match (self.body.as_mut(), s.positions, s.node_forces) {
+            (Some(b), Some(pos), Some(nf)) if pos.len() == b.membrane.mesh.positions.len() => {
+                b.membrane.mesh.positions = pos.into_iter().map(Vector3::from).collect();
+                b.node_forces = nf.into_iter().map(|(node, force)| NodeForce { node, force }).collect();
+            }
+            (None, None, None) => {}
+            _ => return Err(bad()),
+        }
+        self.inputs = s.inputs;
+        self.apply_inputs();
+        self.obs = s.obs;
+        self.fault = s.fault.map(|m| Error::new(ErrorKind::Unstable, m));
+        Ok(())
+    }
+}
+
+/// Builds the body's mesh and membrane from its spec.
+fn make_body(spec: &BodySpec) -> Body {
+    let c = Vector3::from(spec.center);
+    let mesh = match spec.shape {
+        ShapeKind::Biconcave => Mesh::biconcave(spec.mesh_level, spec.radius, c, spec.disk_axis),
+        _ => Mesh::sphere(spec.mesh_level, spec.radius, c),
+    };
+    let n = mesh.positions.len();
+    let marker = (0..n).max_by(|&i, &j| mesh.positions[i].z.total_cmp(&mesh.positions[j].z)).unwrap_or(0);
+    let moduli = Moduli { k1: spec.k1, c_a: spec.c_a, c_area: spec.c_area, c_v: spec.c_v };
+    Body {
+        membrane: Membrane::new(mesh, moduli),
+        velocities: vec![Vector3::zeros(); n],
+        forces: vec![Vector3::zeros(); n],
+        node_forces: Vec::with_capacity(8 * n),
+        marker,
+        limits: WatchLimits::default(),
+    }
+}
+
+/// Initial φ: φ_max inside the body, φ_min outside, joined by a tanh profile of one lattice
+/// unit over an approximate signed distance to the body's reference surface.
+fn initial_phase(scene: &Scene, membrane: Option<&Membrane>) -> impl Fn([f64; 3]) -> f64 + use<> {
+    let (lo, hi) = crate::fluid::phase::Eos::default().coexistence().unwrap_or((0.0, 1.0));
+    let centre = membrane.map(|m| crate::membrane::metrics::moments(&m.mesh).centroid);
+    let spec = scene.body.clone();
+    move |x| {
+        let (Some(c), Some(spec)) = (centre, spec.as_ref()) else { return lo };
+        let d = signed_distance(spec, Vector3::from(x) - c);
+        lo + (hi - lo) * 0.5 * (1.0 - d.tanh())
+    }
+}
+
+/// Approximate signed distance (negative inside) from the body's centre-relative point `r`:
+/// exact for the sphere; for the Evans–Fung disk, the distance along the axis to the surface
+/// inside the rim and the in-plane distance to the rim outside it.
+fn signed_distance(spec: &BodySpec, r: Vector3<f64>) -> f64 {
+    let big_r = spec.radius;
+    if spec.shape != ShapeKind::Biconcave {
+        return r.norm() - big_r;
+    }
+    let a = spec.disk_axis;
+    let h = r[a].abs();
+    let rho = (r.norm_squared() - h * h).max(0.0).sqrt();
+    if rho >= big_r {
+        return ((rho - big_r).powi(2) + h * h).sqrt();
+    }
+    let q = rho / big_r;
+    let [c0, c1, c2] = crate::membrane::mesh::EVANS_FUNG;
+    let half_thickness = 0.5 * big_r * (1.0 - q * q).sqrt() * (c0 + c1 * q * q + c2 * q.powi(4));
+    (h - half_thickness).max(rho - big_r)
+}
