@@ -123,3 +123,31 @@ mod tests {
         assert!((lap - 2.0).abs() < 1e-14);
     }
 }
+
+/// Expands `$body` once per lattice direction with `$i` bound to a `const usize`, so that
+/// `C[$i]`, `CF[$i]`, `E[$i]` inside are compile-time constants: the 15-term stencils are
+/// unrolled and their zero terms vanish. `moving` skips the rest direction (the sums of
+/// Eqs. 2.20–2.21 run over i ≥ 2 in the paper's numbering).
+#[macro_export]
+macro_rules! each_direction {
+    (all, $i:ident => $body:block) => {{
+        { const $i: usize = 0; $body }
+        $crate::each_direction!(moving, $i => $body);
+    }};
+    (moving, $i:ident => $body:block) => {{
+        { const $i: usize = 1; $body }
+        { const $i: usize = 2; $body }
+        { const $i: usize = 3; $body }
+        { const $i: usize = 4; $body }
+        { const $i: usize = 5; $body }
+        { const $i: usize = 6; $body }
+        { const $i: usize = 7; $body }
+        { const $i: usize = 8; $body }
+        { const $i: usize = 9; $body }
+        { const $i: usize = 10; $body }
+        { const $i: usize = 11; $body }
+        { const $i: usize = 12; $body }
+        { const $i: usize = 13; $body }
+        { const $i: usize = 14; $body }
+    }};
+}

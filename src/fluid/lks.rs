@@ -134,18 +134,18 @@ pub fn strain<R: Real>(grid: &Grid, flow: &Field<R>, out: &mut Field<R>) {
                 let at = flow.index(x, y, z);
                 // du[α][β] = ∂_β u_α
                 let mut du = [[R::zero(); 3]; 3];
-                for i in 1..Q {
-                    let nb = (at as isize + off[i]) as usize;
+                crate::each_direction!(moving, I => {
+                    let nb = (at as isize + off[I]) as usize;
                     for a in 0..3 {
                         // SAFETY: neighbours of real nodes are real or halo nodes.
                         let v = unsafe { flow.read(nb, flow::U + a) };
                         for b in 0..3 {
-                            if CF[i][b] != 0.0 {
-                                du[a][b] += R::lit(CF[i][b]) * v;
+                            if CF[I][b] != 0.0 {
+                                du[a][b] += R::lit(CF[I][b]) * v;
                             }
                         }
                     }
-                }
+                });
                 let o = grid.in_plane(x, y);
                 for a in 0..3 {
                     for b in a..3 {
@@ -196,20 +196,20 @@ pub fn moments<R: Real, V: Viscosity<R>>(
                 let fat = flow.index(x, y, z);
                 // div[α] = Σ_i μ(x+c_i) Σ_β S_αβ(x+c_i) c_iβ
                 let mut div = [R::zero(); 3];
-                for i in 1..Q {
-                    let nb = (sat as isize + soff[i]) as usize;
-                    let w = if V::UNIFORM { R::one() } else { mu.at((vat as isize + voff[i]) as usize) };
+                crate::each_direction!(moving, I => {
+                    let nb = (sat as isize + soff[I]) as usize;
+                    let w = if V::UNIFORM { R::one() } else { mu.at((vat as isize + voff[I]) as usize) };
                     for a in 0..3 {
                         let mut sc = R::zero();
                         for b in 0..3 {
-                            if CF[i][b] != 0.0 {
+                            if CF[I][b] != 0.0 {
                                 // SAFETY: neighbour of a real node.
-                                sc += R::lit(CF[i][b]) * unsafe { strain_rate.read(nb, strain::at(a, b)) };
+                                sc += R::lit(CF[I][b]) * unsafe { strain_rate.read(nb, strain::at(a, b)) };
                             }
                         }
                         div[a] += w * sc;
                     }
-                }
+                });
                 let scale = if V::UNIFORM { g * mu.at(0) } else { g };
                 // SAFETY: real node of the flow and strain fields.
                 let (p, u, s) = unsafe { node_state(flow, fat, strain_rate, sat) };
@@ -295,17 +295,17 @@ pub fn gather<R: Real>(grid: &Grid, m: &Field<R>, out: &mut Field<R>, plane_max:
                 for x in grid.fluid_range(0) {
                     let at = m.index(x, y, z);
                     let mut acc = [R::zero(); 4];
-                    for i in 0..Q {
-                        let src = (at as isize - off[i]) as usize;
+                    crate::each_direction!(all, I => {
+                        let src = (at as isize - off[I]) as usize;
                         // SAFETY: x − c_i of a fluid node is a real or halo node.
-                        let g = unsafe { post_collision(m, src, i) };
+                        let g = unsafe { post_collision(m, src, I) };
                         acc[0] += g;
                         for a in 0..3 {
-                            if CF[i][a] != 0.0 {
-                                acc[1 + a] += R::lit(CF[i][a]) * g;
+                            if CF[I][a] != 0.0 {
+                                acc[1 + a] += R::lit(CF[I][a]) * g;
                             }
                         }
-                    }
+                    });
                     acc[0] = acc[0] * R::lit(1.0 / 3.0);
                     let u2 = (acc[1] * acc[1] + acc[2] * acc[2] + acc[3] * acc[3]).wide();
                     if !(u2 <= best.u2) && !best.u2.is_nan() {

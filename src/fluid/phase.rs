@@ -17,7 +17,7 @@
 
 use super::lks::{par_planes, put, strain};
 use crate::grid::{Field, Grid};
-use crate::lattice::{CF, E, F, GRAD_SCALE, LAPLACE_SCALE, Q};
+use crate::lattice::{CF, E, F, GRAD_SCALE, LAPLACE_SCALE};
 use crate::real::Real;
 use serde::{Deserialize, Serialize};
 
@@ -138,15 +138,15 @@ pub fn phase_moments<R: Real>(grid: &Grid, eos: &Eos, phi: &Field<R>, flow_f: &F
                 let p = unsafe { phi.read(at, 0) };
                 let mut grad = [R::zero(); 3];
                 let mut sum = R::zero();
-                for i in 1..Q {
-                    let v = unsafe { phi.read((at as isize + off[i]) as usize, 0) };
+                crate::each_direction!(moving, I => {
+                    let v = unsafe { phi.read((at as isize + off[I]) as usize, 0) };
                     sum += v;
                     for a in 0..3 {
-                        if CF[i][a] != 0.0 {
-                            grad[a] += R::lit(CF[i][a]) * v;
+                        if CF[I][a] != 0.0 {
+                            grad[a] += R::lit(CF[I][a]) * v;
                         }
                     }
-                }
+                });
                 let grad = grad.map(|g| g * R::lit(GRAD_SCALE));
                 let lap = (sum - R::lit(14.0) * p) * R::lit(LAPLACE_SCALE);
                 let g2 = grad[0] * grad[0] + grad[1] * grad[1] + grad[2] * grad[2];
@@ -214,9 +214,9 @@ pub fn phase_gather<R: Real>(grid: &Grid, m: &Field<R>, phi: &Field<R>, out: &mu
                     let at = m.index(x, y, z);
                     // SAFETY: real node; x − c_i is a real or halo node.
                     let mut v = unsafe { phi.read(phi.index(x, y, z), 0) };
-                    for i in 0..Q {
-                        v += unsafe { phase_post_collision(m, (at as isize - off[i]) as usize, i) };
-                    }
+                    crate::each_direction!(all, I => {
+                        v += unsafe { phase_post_collision(m, (at as isize - off[I]) as usize, I) };
+                    });
                     acc_plane += v.wide();
                     unsafe { put(chunk, grid.in_plane(x, y), v) };
                 }
