@@ -275,10 +275,10 @@ fn two_layer_couette(eta: f64, nu_a: f64, steps: usize) -> (f64, f64) {
     let gamma_a = 2.0 * uw * eta / (h * (1.0 + eta));
     let gamma_b = gamma_a / eta;
     let sharp = |z: f64| if z <= h { -uw + gamma_a * z } else { uw - gamma_b * (lz as f64 - z) };
-    // Diffuse: μ(z) from φ(z) as the solver defines it (linear in φ, clamped).
+    // Diffuse: μ(z) from φ(z) as the solver defines it (1/μ linear in φ, clamped).
     let mu = |z: usize| {
         let s = ((f.phi([0, 0, z]).unwrap() - lo) / (hi - lo)).clamp(0.0, 1.0);
-        nu_a * (1.0 + s * (eta - 1.0))
+        1.0 / (1.0 / nu_a + s * (1.0 / (eta * nu_a) - 1.0 / nu_a))
     };
     let mut integral = vec![0.0; lz + 1];
     for z in 1..=lz {
@@ -308,18 +308,17 @@ fn two_layer_couette(eta: f64, nu_a: f64, steps: usize) -> (f64, f64) {
     (e_sharp, e_diffuse)
 }
 
-/// The diffuse interface (10–90 % over ~2.5 Δx) with μ linear in φ puts more resistance
-/// 1/μ on the low-viscosity side of the φ midpoint than a sharp interface would: the profile
-/// behaves as if the sharp interface sat one node off L/2 towards the less viscous fluid
-/// (z = 15.0 at η = 4, 17.0 at η = 0.25), which moves the whole profile by 3.6–4.6 % of u_w. Against the
-/// sharp profile the 2 % of the brief does not hold; against uniform stress through the
-/// run's own μ(z) it must, and the sharp profile must still be within 5 %.
+/// The interface is diffuse (10–90 % over ~2.5 Δx). With μ linear in φ it put more
+/// resistance 1/μ on the low-viscosity side of the φ midpoint than a sharp interface does
+/// (3.6–4.6 % of u_w off the sharp profile); the solver therefore blends 1/μ linearly in φ
+/// (resistances in series), which puts the effective interface back at L/2. Both profiles
+/// must hold within 2 % of u_w away from the interface.
 #[test]
 fn two_layer_couette_has_the_piecewise_linear_profile() {
     // Viscous time L²/(π² ν_min) ≈ 2100 steps at ν_min = 0.05; 16000 steps ≈ 8 of them.
     for (eta, nu_a) in [(4.0, 0.05), (0.25, 0.2)] {
         let (sharp, diffuse) = two_layer_couette(eta, nu_a, 16000);
         assert!(diffuse < 0.02, "η = {eta}: {diffuse} against uniform stress through μ(z)");
-        assert!(sharp < 0.05, "η = {eta}: {sharp} against the sharp-interface profile");
+        assert!(sharp < 0.02, "η = {eta}: {sharp} against the sharp-interface profile");
     }
 }

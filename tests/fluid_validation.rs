@@ -1,5 +1,6 @@
-//! Fluid core against analytic flows: plane Couette, square-duct Poiseuille (series
-//! solution), shear-wave decay, flat phase interface, two-layer Couette with η ≠ 1.
+//! Fluid core against analytic flows: plane Couette, plane Poiseuille, square-duct
+//! Poiseuille (series solution) and shear-wave decay. The phase field and the viscosity
+//! contrast are in `fluid_phase.rs`.
 
 use capsule_lbm::fluid::phase::Eos;
 use capsule_lbm::fluid::{Fluid, FluidParams};
@@ -92,7 +93,6 @@ fn square_duct_matches_the_series_solution_at_second_order() {
     assert!((umean16 / l2g - 0.035144).abs() / 0.035144 < 0.01, "u_mean/(L²G/μ) = {}", umean16 / l2g);
     let ratio = umax16 / umean16;
     assert!((ratio - 2.09626).abs() / 2.09626 < 0.005, "u_max/u_mean = {ratio}");
-    let (_, _, e8) = duct(8, nu, g);
     let order = (e8 / e16).log2();
     eprintln!("duct L2 error: L=8 {e8:e}, L=16 {e16:e}, order {order:.2}; u_max/u_mean {ratio:.5}");
     assert!(order > 1.7, "observed order {order}");
