@@ -39,6 +39,14 @@ pub fn speed_limit(nu: f64) -> f64 {
     0.1 + 0.5 * nu
 }
 
+/// Largest stable K¹ of the explicit membrane coupling (the paper's step order moves the
+/// particles with u(t) and feeds back forces of r(t), so stiff membranes blow up), fitted to
+/// `examples/membrane_stability.rs`: `2.2e-3 · l0^1.24 · (1 − 1.1 μ)` for mean edge `l0`
+/// (measured 3.3e-3 at l0 = 1.44, μ = 0.05; 1.6e-3 at μ = 0.5; 1.4e-3 at l0 = 0.73, μ = 0.05).
+pub fn k1_limit(nu: f64, mean_edge: f64) -> f64 {
+    2.2e-3 * mean_edge.powf(1.24) * (1.0 - 1.1 * nu).max(0.0)
+}
+
 /// u_max/ū of fully developed flow in a square duct (series solution: 0.073671/0.035144).
 pub const DUCT_PEAK_TO_MEAN: f64 = 0.073671 / 0.035144;
 /// ū = DUCT_MEAN · H² G/μ for a square duct of side H under pressure gradient G.
@@ -448,6 +456,15 @@ impl Scene {
             if 2.0 * radius + 2.0 > l[a] {
                 return Err(Error::invalid(format!("`domain`[{a}] = {} is too small for a body of radius {radius}", l[a])));
             }
+        }
+        let mean_edge = crate::membrane::Mesh::sphere(mesh_level, radius, nalgebra::Vector3::zeros()).mean_edge_length();
+        let k1_max = k1_limit(nu, mean_edge);
+        if k1 > k1_max {
+            return Err(Error::invalid(format!(
+                "membrane too stiff for the explicit coupling: K1 = {k1:.4e} exceeds the stable limit {k1_max:.4e} \
+                 (2.2e-3·l0^1.24·(1 − 1.1·nu) at mean edge l0 = {mean_edge:.3}, nu = {nu}); \
+                 raise `G`, lower `Re` or `nu`, or use a coarser `mesh_level`"
+            )));
         }
         let disk_axis = match c.disk_axis {
             Some(AxisName::X) => 0,
