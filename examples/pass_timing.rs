@@ -3,14 +3,15 @@ use capsule_lbm::fluid::lks::{self, PlaneMax, Uniform};
 use capsule_lbm::grid::{Boundary::*, Field, Grid};
 use std::time::Instant;
 fn main() {
-    let g = Grid::new([120, 60, 120], [Periodic, Periodic, Wall]);
+    let size: usize = std::env::args().nth(1).map_or(120, |s| s.parse().unwrap());
+    let g = Grid::new([size, size / 2, size], [Periodic, Periodic, Wall]);
     let mut flow = Field::<f64>::zeros(&g, 4);
     for (k, v) in flow.data.iter_mut().enumerate() { *v = (k % 7) as f64 * 1e-3; }
     let mut strain = Field::zeros(&g, 6);
     let mut mom = Field::zeros(&g, 10);
     let mut next = Field::zeros(&g, 4);
     let mut pm = vec![PlaneMax::default(); g.np[2]];
-    let n = 10;
+    let n: usize = std::env::args().nth(2).map_or(10, |s| s.parse().unwrap());
     let (mut t1, mut t2, mut t3) = (0.0, 0.0, 0.0);
     for _ in 0..n {
         let t = Instant::now();

@@ -105,7 +105,8 @@ pub fn wall_moments<R: Real, V: Viscosity<R>>(
         let p = flow_f.get(x, y, z, flow::P);
         let u = std::array::from_fn(|a| flow_f.get(x, y, z, flow::U + a));
         let s = std::array::from_fn(|k| strain_f.get(x, y, z, k));
-        let mut m = local_moments(p, u, s);
+        let m1 = local_moments::<R, 1>([p], u.map(|v: R| [v]), s.map(|v: R| [v]));
+        let mut m: [R; moment::N] = m1.map(|v| v[0]);
         for a in 0..3 {
             let mut div = R::zero();
             for b in 0..3 {

@@ -112,6 +112,31 @@ pub(crate) fn par_planes<R: Real>(
         .for_each(|(z, chunk)| f(z, chunk));
 }
 
+/// Calls a plane kernel, compiled a second time for AVX2 and chosen at run time. The two
+/// builds do the same IEEE operations in the same order (no FMA contraction), so results are
+/// bit-identical whichever runs.
+macro_rules! simd {
+    ($kernel:ident ( $($arg:expr),* )) => {{
+        #[cfg(target_arch = "x86_64")]
+        {
+            #[target_feature(enable = "avx2")]
+            unsafe fn wide(f: impl FnOnce()) {
+                f()
+            }
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU has AVX2.
+                unsafe { wide(#[inline(always)] || $kernel($($arg),*)) }
+            } else {
+                $kernel($($arg),*)
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            $kernel($($arg),*)
+        }
+    }};
+}
+
 /// Unchecked write into a plane chunk.
 ///
 /// # Safety
@@ -122,53 +147,124 @@ pub(crate) unsafe fn put<R>(chunk: &mut [R], at: usize, v: R) {
     unsafe { *chunk.get_unchecked_mut(at) = v }
 }
 
+/// Runs `$body` over the padded x indices of `$range`, `LANES` nodes at a time and then one
+/// at a time for the tail, with `$w` bound to a `const usize` lane count.
+macro_rules! lanes_over {
+    ($range:expr, |$x:ident, $w:ident| $body:block) => {{
+        let range = $range;
+        let mut $x = range.start;
+        while $x + LANES <= range.end {
+            {
+                const $w: usize = LANES;
+                $body
+            }
+            $x += LANES;
+        }
+        while $x < range.end {
+            {
+                const $w: usize = 1;
+                $body
+            }
+            $x += 1;
+        }
+    }};
+}
+
+/// `W` consecutive values of component `c` of `f` from flat index `at`.
+///
+/// # Safety
+/// `at..at + W` are real or halo nodes of `f`.
+#[inline(always)]
+unsafe fn load<R: Real, const W: usize>(f: &Field<R>, at: usize, c: usize) -> [R; W] {
+    std::array::from_fn(|l| unsafe { f.read(at + l, c) })
+}
+
+/// Writes `W` lanes of component `c` at in-plane offset `o` of a plane chunk.
+///
+/// # Safety
+/// `c * plane + o + W <= chunk.len()`.
+#[inline(always)]
+unsafe fn store<R: Real, const W: usize>(chunk: &mut [R], plane: usize, c: usize, o: usize, v: [R; W]) {
+    for (l, x) in v.into_iter().enumerate() {
+        unsafe { put(chunk, c * plane + o + l, x) };
+    }
+}
+
 /// Pass 1: strain rate `S_αβ` at every real node from Eq. (2.20) applied to `u`.
 /// Wall nodes get garbage here and are overwritten by the boundary.
 pub fn strain<R: Real>(grid: &Grid, flow: &Field<R>, out: &mut Field<R>) {
     let off = flow.neighbour_offsets();
     let plane = out.plane();
-    let g = R::lit(GRAD_SCALE);
     par_planes(out, grid.real_range(2), |z, chunk| {
-        for y in grid.real_range(1) {
-            for x in grid.real_range(0) {
-                let at = flow.index(x, y, z);
-                // du[α][β] = ∂_β u_α
-                let mut du = [[R::zero(); 3]; 3];
-                crate::each_direction!(moving, I => {
-                    let nb = (at as isize + off[I]) as usize;
-                    for a in 0..3 {
-                        // SAFETY: neighbours of real nodes are real or halo nodes.
-                        let v = unsafe { flow.read(nb, flow::U + a) };
-                        for b in 0..3 {
-                            if CF[I][b] != 0.0 {
-                                du[a][b] += R::lit(CF[I][b]) * v;
-                            }
-                        }
-                    }
-                });
-                let o = grid.in_plane(x, y);
-                for a in 0..3 {
-                    for b in a..3 {
-                        // SAFETY: o is a real node of this plane, c < ncomp.
-                        unsafe { put(chunk, strain::at(a, b) * plane + o, g * (du[a][b] + du[b][a])) };
+        simd!(strain_plane(grid, flow, &off, plane, z, chunk));
+    });
+}
+
+/// One `z` plane of [`strain`].
+#[inline(always)]
+fn strain_plane<R: Real>(grid: &Grid, flow: &Field<R>, off: &[isize; Q], plane: usize, z: usize, chunk: &mut [R]) {
+    for y in grid.real_range(1) {
+        // SAFETY: every lane is a real node of plane z.
+        lanes_over!(grid.real_range(0), |x, W| {
+            let s = unsafe { strain_lanes::<R, W>(flow, off, flow.index(x, y, z)) };
+            for (k, v) in s.into_iter().enumerate() {
+                unsafe { store(chunk, plane, k, grid.in_plane(x, y), v) };
+            }
+        });
+    }
+}
+
+/// `S_αβ = ∂_β u_α + ∂_α u_β` (Eq. 2.20) at `W` nodes from flat index `at`, in the order of
+/// [`strain::SYM`].
+///
+/// # Safety
+/// `at..at + W` are real nodes of `flow`.
+#[inline(always)]
+pub(crate) unsafe fn strain_lanes<R: Real, const W: usize>(flow: &Field<R>, off: &[isize; Q], at: usize) -> [[R; W]; 6] {
+    // du[α][β] = 10 ∂_β u_α
+    let mut du = [[[R::zero(); W]; 3]; 3];
+    crate::each_direction!(moving, I => {
+        let nb = (at as isize + off[I]) as usize;
+        for a in 0..3 {
+            // SAFETY: neighbours of real nodes are real or halo nodes.
+            let v = unsafe { load::<R, W>(flow, nb, flow::U + a) };
+            for b in 0..3 {
+                if CF[I][b] != 0.0 {
+                    for l in 0..W {
+                        du[a][b][l] += R::lit(CF[I][b]) * v[l];
                     }
                 }
             }
         }
     });
+    let g = R::lit(GRAD_SCALE);
+    let mut s = [[R::zero(); W]; 6];
+    for a in 0..3 {
+        for b in a..3 {
+            for l in 0..W {
+                s[strain::at(a, b)][l] = g * (du[a][b][l] + du[b][a][l]);
+            }
+        }
+    }
+    s
 }
 
-/// The local part of the moments: `A`, `C` and `u` (the `B` before viscosity and force).
+/// The local part of the moments at `W` nodes: `A`, `C` and `u` (the `B` before viscosity
+/// and force), from `p`, `u` and `S`.
 #[inline(always)]
-pub(crate) fn local_moments<R: Real>(p: R, u: [R; 3], s: [R; 6]) -> [R; moment::N] {
-    let mut m = [R::zero(); moment::N];
-    let u2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
-    m[moment::A] = R::lit(3.0) * p - R::lit(1.5) * u2;
+pub(crate) fn local_moments<R: Real, const W: usize>(p: [R; W], u: [[R; W]; 3], s: [[R; W]; 6]) -> [[R; W]; moment::N] {
+    let mut m = [[R::zero(); W]; moment::N];
+    for l in 0..W {
+        let u2 = u[0][l] * u[0][l] + u[1][l] * u[1][l] + u[2][l] * u[2][l];
+        m[moment::A][l] = R::lit(3.0) * p[l] - R::lit(1.5) * u2;
+    }
     for a in 0..3 {
         m[moment::B + a] = u[a];
         for b in a..3 {
             let k = strain::at(a, b);
-            m[moment::C + k] = R::lit(4.5) * u[a] * u[b] + R::lit(0.75) * s[k];
+            for l in 0..W {
+                m[moment::C + k][l] = R::lit(4.5) * u[a][l] * u[b][l] + R::lit(0.75) * s[k][l];
+            }
         }
     }
     m
@@ -187,63 +283,88 @@ pub fn moments<R: Real, V: Viscosity<R>>(
     let soff = strain_rate.neighbour_offsets();
     let voff = grid_offsets_1(grid);
     let plane = out.plane();
-    let g = R::lit(GRAD_SCALE);
+    let ctx = MomentInputs { grid, flow, strain_rate, mu, body_force, soff, voff, plane };
     par_planes(out, grid.real_range(2), |z, chunk| {
-        for y in grid.real_range(1) {
-            for x in grid.real_range(0) {
-                let sat = strain_rate.index(x, y, z);
-                let vat = z * grid.plane() + grid.in_plane(x, y);
-                let fat = flow.index(x, y, z);
-                // div[α] = Σ_i μ(x+c_i) Σ_β S_αβ(x+c_i) c_iβ
-                let mut div = [R::zero(); 3];
-                crate::each_direction!(moving, I => {
-                    let nb = (sat as isize + soff[I]) as usize;
-                    let w = if V::UNIFORM { R::one() } else { mu.at((vat as isize + voff[I]) as usize) };
-                    for a in 0..3 {
-                        let mut sc = R::zero();
-                        for b in 0..3 {
-                            if CF[I][b] != 0.0 {
-                                // SAFETY: neighbour of a real node.
-                                sc += R::lit(CF[I][b]) * unsafe { strain_rate.read(nb, strain::at(a, b)) };
-                            }
-                        }
-                        div[a] += w * sc;
-                    }
-                });
-                let scale = if V::UNIFORM { g * mu.at(0) } else { g };
-                // SAFETY: real node of the flow and strain fields.
-                let (p, u, s) = unsafe { node_state(flow, fat, strain_rate, sat) };
-                let mut m = local_moments(p, u, s);
-                for a in 0..3 {
-                    m[moment::B + a] += scale * div[a] + body_force[a];
-                }
-                let o = grid.in_plane(x, y);
-                for (c, v) in m.into_iter().enumerate() {
-                    // SAFETY: real node of this plane.
-                    unsafe { put(chunk, c * plane + o, v) };
-                }
-            }
-        }
+        simd!(moment_plane(&ctx, z, chunk));
     });
 }
 
-/// Reads `p`, `u` and `S` of one node.
+/// What [`moment_plane`] reads.
+struct MomentInputs<'a, R, V> {
+    grid: &'a Grid,
+    flow: &'a Field<R>,
+    strain_rate: &'a Field<R>,
+    mu: &'a V,
+    body_force: [R; 3],
+    soff: [isize; Q],
+    voff: [isize; Q],
+    plane: usize,
+}
+
+/// One `z` plane of [`moments`].
+#[inline(always)]
+fn moment_plane<R: Real, V: Viscosity<R>>(c: &MomentInputs<'_, R, V>, z: usize, chunk: &mut [R]) {
+    let (grid, flow, strain_rate) = (c.grid, c.flow, c.strain_rate);
+    for y in grid.real_range(1) {
+        // SAFETY: every lane is a real node of plane z.
+        lanes_over!(grid.real_range(0), |x, W| {
+            let sat = strain_rate.index(x, y, z);
+            let vat = z * grid.plane() + grid.in_plane(x, y);
+            let div = unsafe { viscous_lanes::<R, V, W>(strain_rate, &c.soff, sat, c.mu, &c.voff, vat) };
+            let fat = flow.index(x, y, z);
+            let p = unsafe { load::<R, W>(flow, fat, flow::P) };
+            let u = std::array::from_fn(|a| unsafe { load::<R, W>(flow, fat, flow::U + a) });
+            let s = std::array::from_fn(|k| unsafe { load::<R, W>(strain_rate, sat, k) });
+            let mut m = local_moments(p, u, s);
+            for a in 0..3 {
+                for l in 0..W {
+                    m[moment::B + a][l] += div[a][l] + c.body_force[a];
+                }
+            }
+            for (k, v) in m.into_iter().enumerate() {
+                unsafe { store(chunk, c.plane, k, grid.in_plane(x, y), v) };
+            }
+        });
+    }
+}
+
+/// The viscous term `∂_β[μ S_αβ]` of Eq. (2.19) by Eq. (2.20) at `W` nodes:
+/// `(1/10) Σ_i μ(x+c_i) Σ_β S_αβ(x+c_i) c_iβ`.
 ///
 /// # Safety
-/// `fat` and `sat` are real-node indices of `flow` and `strain_rate`.
+/// `sat..sat + W` (strain) and `vat..vat + W` (viscosity) are real nodes.
 #[inline(always)]
-pub(crate) unsafe fn node_state<R: Real>(
-    flow: &Field<R>,
-    fat: usize,
+unsafe fn viscous_lanes<R: Real, V: Viscosity<R>, const W: usize>(
     strain_rate: &Field<R>,
+    soff: &[isize; Q],
     sat: usize,
-) -> (R, [R; 3], [R; 6]) {
-    unsafe {
-        let p = flow.read(fat, flow::P);
-        let u = [flow.read(fat, flow::U), flow.read(fat, flow::U + 1), flow.read(fat, flow::U + 2)];
-        let s = std::array::from_fn(|k| strain_rate.read(sat, k));
-        (p, u, s)
-    }
+    mu: &V,
+    voff: &[isize; Q],
+    vat: usize,
+) -> [[R; W]; 3] {
+    let mut div = [[R::zero(); W]; 3];
+    crate::each_direction!(moving, I => {
+        let nb = (sat as isize + soff[I]) as usize;
+        let vnb = (vat as isize + voff[I]) as usize;
+        let w: [R; W] = std::array::from_fn(|l| if V::UNIFORM { R::one() } else { mu.at(vnb + l) });
+        for a in 0..3 {
+            let mut sc = [R::zero(); W];
+            for b in 0..3 {
+                if CF[I][b] != 0.0 {
+                    // SAFETY: neighbour of a real node.
+                    let t = unsafe { load::<R, W>(strain_rate, nb, strain::at(a, b)) };
+                    for l in 0..W {
+                        sc[l] += R::lit(CF[I][b]) * t[l];
+                    }
+                }
+            }
+            for l in 0..W {
+                div[a][l] += w[l] * sc[l];
+            }
+        }
+    });
+    let scale = if V::UNIFORM { R::lit(GRAD_SCALE) * mu.at(0) } else { R::lit(GRAD_SCALE) };
+    div.map(|d| d.map(|v| scale * v))
 }
 
 /// Neighbour offsets in a one-component field of `grid`.
@@ -255,33 +376,114 @@ pub(crate) fn grid_offsets_1(grid: &Grid) -> [isize; Q] {
     })
 }
 
-/// `g_i^c` of Eq. (2.19) in direction `i` from the moments at flat index `at`.
+/// `g_i^c` of Eq. (2.19) in direction `i` from the moments at flat indices `at..at + W`
+/// (W neighbouring nodes along x, computed together so the compiler packs them into SIMD).
 ///
 /// # Safety
-/// `at` is a real or halo node of `m`.
+/// `at..at + W` are real or halo nodes of `m`.
 #[inline(always)]
-pub(crate) unsafe fn post_collision<R: Real>(m: &Field<R>, at: usize, i: usize) -> R {
+pub(crate) unsafe fn post_collision<R: Real, const W: usize>(m: &Field<R>, at: usize, i: usize) -> [R; W] {
     let c = CF[i];
-    let mut g = unsafe { m.read(at, moment::A) };
+    // SAFETY: the caller guarantees the W nodes exist.
+    let load = |comp: usize| -> [R; W] { std::array::from_fn(|l| unsafe { m.read(at + l, comp) }) };
+    let mut g = load(moment::A);
     for a in 0..3 {
         if c[a] != 0.0 {
-            g += R::lit(3.0 * c[a]) * unsafe { m.read(at, moment::B + a) };
-            for b in a..3 {
-                if c[b] != 0.0 {
-                    let w = if a == b { c[a] * c[b] } else { 2.0 * c[a] * c[b] };
-                    g += R::lit(w) * unsafe { m.read(at, moment::C + strain::at(a, b)) };
+            let b = load(moment::B + a);
+            for l in 0..W {
+                g[l] += R::lit(3.0 * c[a]) * b[l];
+            }
+            for bb in a..3 {
+                if c[bb] != 0.0 {
+                    let w = if a == bb { c[a] * c[bb] } else { 2.0 * c[a] * c[bb] };
+                    let t = load(moment::C + strain::at(a, bb));
+                    for l in 0..W {
+                        g[l] += R::lit(w) * t[l];
+                    }
                 }
             }
         }
     }
-    R::lit(E[i]) * g
+    g.map(|v| R::lit(E[i]) * v)
 }
+
+/// Gathers `W` consecutive nodes of a row starting at padded `(x, y, z)` into `chunk`.
+///
+/// # Safety
+/// The `W` nodes are fluid nodes of plane `z`, whose chunk is `chunk`.
+#[inline(always)]
+unsafe fn gather_lanes<R: Real, const W: usize>(
+    grid: &Grid,
+    m: &Field<R>,
+    off: &[isize; Q],
+    chunk: &mut [R],
+    [x, y, z]: [usize; 3],
+) {
+    let at = m.index(x, y, z);
+    let mut acc = [[R::zero(); W]; 4];
+    crate::each_direction!(all, I => {
+        let src = (at as isize - off[I]) as usize;
+        // SAFETY: x − c_i of a fluid node is a real or halo node.
+        let g = unsafe { post_collision::<R, W>(m, src, I) };
+        for l in 0..W {
+            acc[0][l] += g[l];
+        }
+        for a in 0..3 {
+            if CF[I][a] != 0.0 {
+                for l in 0..W {
+                    acc[1 + a][l] += R::lit(CF[I][a]) * g[l];
+                }
+            }
+        }
+    });
+    let plane = m.plane();
+    let o = grid.in_plane(x, y);
+    for (c, lanes) in acc.into_iter().enumerate() {
+        let scale = if c == flow::P { R::lit(1.0 / 3.0) } else { R::one() };
+        for (l, v) in lanes.into_iter().enumerate() {
+            // SAFETY: fluid node of this plane.
+            unsafe { put(chunk, c * plane + o + l, scale * v) };
+        }
+    }
+}
+
+/// One `z` plane of [`gather`].
+#[inline(always)]
+fn gather_plane<R: Real>(grid: &Grid, m: &Field<R>, off: &[isize; Q], z: usize, chunk: &mut [R]) {
+    for y in grid.fluid_range(1) {
+        // SAFETY: every lane is a fluid node of plane z.
+        lanes_over!(grid.fluid_range(0), |x, W| {
+            unsafe { gather_lanes::<R, W>(grid, m, off, chunk, [x, y, z]) };
+        });
+    }
+}
+
+/// The watchdog's reduction over a finished plane: largest `|u|²` and where. Kept apart
+/// from the stencil loops so that they stay branch-free and vectorise.
+fn plane_max_speed<R: Real>(grid: &Grid, plane: usize, chunk: &[R]) -> PlaneMax {
+    let mut best = PlaneMax::default();
+    for y in grid.fluid_range(1) {
+        for x in grid.fluid_range(0) {
+            let o = grid.in_plane(x, y);
+            let u = |a: usize| chunk[(flow::U + a) * plane + o].wide();
+            let u2 = u(0) * u(0) + u(1) * u(1) + u(2) * u(2);
+            if !(u2 <= best.u2) && !best.u2.is_nan() {
+                best = PlaneMax { u2, at: [x, y] };
+            }
+        }
+    }
+    best
+}
+
+/// Number of nodes along x that the kernels compute together.
+pub const LANES: usize = 4;
 
 /// Pass 3: streaming as a gather, Eqs. (2.11), (2.13), (2.14), at every fluid node.
 /// Returns nothing; `plane_max[z]` receives each plane's largest `|u|²`.
 pub fn gather<R: Real>(grid: &Grid, m: &Field<R>, out: &mut Field<R>, plane_max: &mut [PlaneMax]) {
     let off = m.neighbour_offsets();
     let plane = out.plane();
+    debug_assert_eq!(plane, m.plane());
     let stride = out.plane_stride();
     let zr = grid.fluid_range(2);
     out.data
@@ -290,34 +492,7 @@ pub fn gather<R: Real>(grid: &Grid, m: &Field<R>, out: &mut Field<R>, plane_max:
         .enumerate()
         .filter(|(z, _)| zr.contains(z))
         .for_each(|(z, (chunk, pmax))| {
-            let mut best = PlaneMax::default();
-            for y in grid.fluid_range(1) {
-                for x in grid.fluid_range(0) {
-                    let at = m.index(x, y, z);
-                    let mut acc = [R::zero(); 4];
-                    crate::each_direction!(all, I => {
-                        let src = (at as isize - off[I]) as usize;
-                        // SAFETY: x − c_i of a fluid node is a real or halo node.
-                        let g = unsafe { post_collision(m, src, I) };
-                        acc[0] += g;
-                        for a in 0..3 {
-                            if CF[I][a] != 0.0 {
-                                acc[1 + a] += R::lit(CF[I][a]) * g;
-                            }
-                        }
-                    });
-                    acc[0] = acc[0] * R::lit(1.0 / 3.0);
-                    let u2 = (acc[1] * acc[1] + acc[2] * acc[2] + acc[3] * acc[3]).wide();
-                    if !(u2 <= best.u2) && !best.u2.is_nan() {
-                        best = PlaneMax { u2, at: [x, y] };
-                    }
-                    let o = grid.in_plane(x, y);
-                    for (c, v) in acc.into_iter().enumerate() {
-                        // SAFETY: fluid node of this plane.
-                        unsafe { put(chunk, c * plane + o, v) };
-                    }
-                }
-            }
-            *pmax = best;
+            simd!(gather_plane(grid, m, &off, z, chunk));
+            *pmax = plane_max_speed(grid, plane, chunk);
         });
 }
