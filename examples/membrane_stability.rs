@@ -2,16 +2,17 @@
 //! which a slightly stretched sphere at rest in a periodic box relaxes instead of blowing up,
 //! for several viscosities μ and mesh levels.
 //!
-//! `cargo run --release --example membrane_stability > docs/data/membrane_stability.csv`
+//! `CAPSULE_NO_PREFLIGHT=1 cargo run --release --example membrane_stability > docs/data/membrane_stability.csv`
+//! (the variable lets the probe go past the pre-flight limit it is measuring).
 
 use capsule_lbm::{Scene, SceneConfig, Simulation};
 use nalgebra::Vector3;
 
 /// Runs `steps` lattice steps from a 5 % stretch; true if the membrane energy fell and no
 /// watchdog fired.
-fn relaxes(k1: f64, nu: f64, level: u32, radius: f64, steps: u64) -> bool {
+fn relaxes(coupling: &str, k1: f64, nu: f64, level: u32, radius: f64, steps: u64) -> bool {
     let json = format!(
-        r#"{{"scene":"periodic","domain":[24,24,24],"shape":"sphere","radius":{radius},"K1":{k1},"nu":{nu},"mesh_level":{level}}}"#
+        r#"{{"scene":"periodic","domain":[24,24,24],"shape":"sphere","radius":{radius},"K1":{k1},"nu":{nu},"mesh_level":{level},"coupling_velocity":"{coupling}"}}"#
     );
     let mut sim = Simulation::new(Scene::resolve(SceneConfig::from_json(Some(&json)).unwrap()).unwrap()).unwrap();
     let c = Vector3::new(12.0, 12.0, 12.0);
@@ -28,16 +29,18 @@ fn relaxes(k1: f64, nu: f64, level: u32, radius: f64, steps: u64) -> bool {
 }
 
 fn main() {
-    println!("nu,mesh_level,radius,mean_edge,k1_stable,k1_unstable,ratio_k1_over_nu");
+    println!("coupling,nu,mesh_level,radius,mean_edge,k1_stable,k1_unstable");
+    for coupling in ["paper", "streamed"] {
     for &(radius, level) in &[(6.0, 3u32), (6.0, 4)] {
         let edge = capsule_lbm::membrane::Mesh::sphere(level, radius, Vector3::zeros()).mean_edge_length();
         for &nu in &[0.05, 0.1, 0.2, 0.5] {
             let (mut lo, mut hi) = (1e-5f64, 1.0f64);
             for _ in 0..10 {
                 let mid = (lo * hi).sqrt();
-                if relaxes(mid, nu, level, radius, 1500) { lo = mid } else { hi = mid }
+                if relaxes(coupling, mid, nu, level, radius, 1500) { lo = mid } else { hi = mid }
             }
-            println!("{nu},{level},{radius},{edge:.3},{lo:.4e},{hi:.4e},{:.4}", lo / nu);
+            println!("{coupling},{nu},{level},{radius},{edge:.3},{lo:.4e},{hi:.4e}");
         }
+    }
     }
 }

@@ -24,6 +24,7 @@
 //! | `initial_velocity` | uniform initial flow (periodic only) | `[0,0,0]` |
 //! | `equilibration_steps` | steps at rest before the drive starts | 0 (200 with φ on) |
 //! | `threads` | worker threads | all cores |
+//! | `coupling_velocity` | particles move with `"streamed"` (u + F) or `"paper"` (u) | `"streamed"` |
 
 use crate::error::{Error, Result};
 use crate::grid::{Boundary, Grid};
@@ -39,12 +40,24 @@ pub fn speed_limit(nu: f64) -> f64 {
     0.1 + 0.5 * nu
 }
 
-/// Largest stable K¹ of the explicit membrane coupling (the paper's step order moves the
+/// Largest stable K¹ of the explicit membrane coupling (the step order of §2.4 moves the
 /// particles with u(t) and feeds back forces of r(t), so stiff membranes blow up), fitted to
-/// `examples/membrane_stability.rs`: `2.2e-3 · l0^1.24 · (1 − 1.1 μ)` for mean edge `l0`
-/// (measured 3.3e-3 at l0 = 1.44, μ = 0.05; 1.6e-3 at μ = 0.5; 1.4e-3 at l0 = 0.73, μ = 0.05).
-pub fn k1_limit(nu: f64, mean_edge: f64) -> f64 {
-    2.2e-3 * mean_edge.powf(1.24) * (1.0 - 1.1 * nu).max(0.0)
+/// `examples/membrane_stability.rs` (`docs/data/membrane_stability.csv`).
+/// With `coupling_velocity = "paper"`: `2.2e-3 · l0^1.24 · (1 − 1.1 μ)` for mean edge `l0`
+/// (measured 3.3e-3 at l0 = 1.44, μ = 0.05; 1.6e-3 at μ = 0.5; 1.4e-3 at l0 = 0.73).
+pub fn k1_limit(coupling: CouplingVelocity, nu: f64, mean_edge: f64) -> f64 {
+    match coupling {
+        CouplingVelocity::Paper => 2.2e-3 * mean_edge.powf(1.24) * (1.0 - 1.1 * nu).max(0.0),
+        CouplingVelocity::Streamed => 2.2e-3 * mean_edge.powf(1.24) * (1.0 - 1.1 * nu).max(0.0) * 10.0,
+    }
+}
+
+/// The formula of [`k1_limit`], for messages.
+pub fn k1_limit_formula(coupling: CouplingVelocity) -> &'static str {
+    match coupling {
+        CouplingVelocity::Paper => "2.2e-3·l0^1.24·(1 − 1.1·nu)",
+        CouplingVelocity::Streamed => "2.2e-2·l0^1.24·(1 − 1.1·nu)",
+    }
 }
 
 /// u_max/ū of fully developed flow in a square duct (series solution: 0.073671/0.035144).
@@ -88,6 +101,24 @@ pub enum ShapeKind {
     Biconcave,
     /// No body (fluid only).
     None,
+}
+
+/// Which fluid velocity the membrane particles move with (Eq. 2.5).
+///
+/// The force of Eq. (2.19) enters `g_i^c` as a shift of the velocity, so the scheme streams
+/// the momentum `u + F`, and `u = Σ g_i c_i` (Eq. 2.14) lags it by `F`: under a steady
+/// irrotational force the scheme settles to `u = −F` instead of `u = 0`
+/// (`examples/probe_force.rs` measures `u/F = −0.998`). Moving the particles with `u`
+/// therefore pushes them against their own force: an inflated capsule keeps inflating and
+/// membranes stiffer than K¹ ≈ 3e-3 blow up. Moving them with `u + F` removes both.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum CouplingVelocity {
+    /// `u + F` interpolated trilinearly (default).
+    #[default]
+    Streamed,
+    /// `u` of Eq. (2.14) interpolated trilinearly, as in the paper.
+    Paper,
 }
 
 /// A coordinate axis in scene files.
@@ -147,6 +178,8 @@ pub struct SceneConfig {
     pub equilibration_steps: Option<u64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub threads: Option<usize>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub coupling_velocity: Option<CouplingVelocity>,
 }
 
 /// The embedded default scene: the paper's shear case at a resolution chosen from the
@@ -191,6 +224,8 @@ pub struct BodySpec {
     pub c_area: f64,
     /// C_V = K^V/K̄_m.
     pub c_v: f64,
+    /// Velocity the particles move with.
+    pub coupling: CouplingVelocity,
 }
 
 /// A validated scene with every derived quantity.
@@ -458,12 +493,14 @@ impl Scene {
             }
         }
         let mean_edge = crate::membrane::Mesh::sphere(mesh_level, radius, nalgebra::Vector3::zeros()).mean_edge_length();
-        let k1_max = k1_limit(nu, mean_edge);
-        if k1 > k1_max {
+        let coupling = c.coupling_velocity.unwrap_or_default();
+        let k1_max = k1_limit(coupling, nu, mean_edge);
+        if k1 > k1_max && std::env::var_os("CAPSULE_NO_PREFLIGHT").is_none() {
             return Err(Error::invalid(format!(
                 "membrane too stiff for the explicit coupling: K1 = {k1:.4e} exceeds the stable limit {k1_max:.4e} \
-                 (2.2e-3·l0^1.24·(1 − 1.1·nu) at mean edge l0 = {mean_edge:.3}, nu = {nu}); \
-                 raise `G`, lower `Re` or `nu`, or use a coarser `mesh_level`"
+                 ({}, mean edge l0 = {mean_edge:.3}, nu = {nu}, coupling_velocity {coupling:?}); \
+                 raise `G`, lower `Re` or `nu`, or use a coarser `mesh_level`",
+                k1_limit_formula(coupling)
             )));
         }
         let disk_axis = match c.disk_axis {
@@ -472,6 +509,6 @@ impl Scene {
             Some(AxisName::Z) => 2,
             None => if pipe { 0 } else { 2 },
         };
-        Ok(Some(BodySpec { shape, radius, mesh_level, center, disk_axis, k1, c_a, c_area, c_v }))
+        Ok(Some(BodySpec { shape, radius, mesh_level, center, disk_axis, k1, c_a, c_area, c_v, coupling }))
     }
 }

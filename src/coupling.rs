@@ -73,3 +73,53 @@ pub fn spread(grid: &Grid, r: &Vector3<f64>, f: &Vector3<f64>, out: &mut Vec<Nod
         out.push(NodeForce { node: *node, force: [f.x * w, f.y * w, f.z * w] });
     }
 }
+
+/// The spread force density F(x) on the real nodes, dense, reset cheaply each step by
+/// clearing only the nodes it touched.
+#[derive(Clone, Debug)]
+pub struct ForceDensity {
+    n: [usize; 3],
+    values: Vec<[f64; 3]>,
+    touched: Vec<usize>,
+}
+
+impl ForceDensity {
+    /// All zero on `grid`'s real nodes.
+    pub fn new(grid: &Grid) -> Self {
+        ForceDensity { n: grid.n, values: vec![[0.0; 3]; grid.nodes()], touched: Vec::new() }
+    }
+
+    fn flat(&self, node: &[usize; 3]) -> usize {
+        node[0] + self.n[0] * (node[1] + self.n[1] * node[2])
+    }
+
+    /// Replaces the field by the sum of `forces` (in their order, so deterministic).
+    pub fn assign(&mut self, forces: &[NodeForce]) {
+        for &i in &self.touched {
+            self.values[i] = [0.0; 3];
+        }
+        self.touched.clear();
+        for f in forces {
+            let i = self.flat(&f.node);
+            for a in 0..3 {
+                self.values[i][a] += f.force[a];
+            }
+            self.touched.push(i);
+        }
+    }
+
+    /// F at real node `node`.
+    pub fn at(&self, node: &[usize; 3]) -> [f64; 3] {
+        self.values[self.flat(node)]
+    }
+}
+
+/// Force density at point `r` by the same trilinear weights as Eq. (2.6).
+pub fn interpolate_force(grid: &Grid, density: &ForceDensity, r: &Vector3<f64>) -> Vector3<f64> {
+    let c = cube(grid, r);
+    let mut f = Vector3::zeros();
+    for (node, w) in c.nodes.iter().zip(c.weights) {
+        f += Vector3::from(density.at(node)) * w;
+    }
+    f
+}

@@ -2,7 +2,9 @@
 //!
 //! A lattice step follows §2.4 of the paper, as named stages timed by [`Counters`]:
 //!
-//! 1. **move**: particle velocities by trilinear interpolation (2.6), positions by (2.5);
+//! 1. **move**: particle velocities by trilinear interpolation (2.6), positions by (2.5) —
+//!    of `u + F` by default, the momentum the scheme actually streams (see
+//!    [`CouplingVelocity`]), or of `u` alone as in the paper;
 //! 2. **fluid**: φ (if needed) and the flow, Eqs. (2.10)–(2.21), with the node forces F(x, t);
 //! 3. **forces**: membrane forces F_j(t+Δt) (2.1)–(2.4), spread to the nodes (2.7)–(2.9);
 //! 4. **measure**: D_xz, inclination, centroid, A/A0, V/V0, and the watchdog.
@@ -12,7 +14,7 @@
 //! calls never drift. A blow-up stops the run with an [`ErrorKind::Unstable`] error, keeps the
 //! last good observables, and every later step returns the same error.
 
-use crate::config::{BodySpec, Scene, SceneConfig, SceneKind, ShapeKind};
+use crate::config::{BodySpec, CouplingVelocity, Scene, SceneConfig, SceneKind, ShapeKind};
 use crate::coupling;
 use crate::error::{Error, ErrorKind, Result};
 use crate::fluid::{Fluid, FluidParams, NodeForce, StepReport};
@@ -83,6 +85,10 @@ struct Body {
     node_forces: Vec<NodeForce>,
     marker: usize,
     limits: WatchLimits,
+    /// Whether particles move with the streamed velocity `u + F` (see [`CouplingVelocity`]).
+    streamed_velocity: bool,
+    /// The spread force density F(x) as a field, for the streamed velocity.
+    force_density: coupling::ForceDensity,
 }
 
 /// The runtime inputs, as ratios of the scene's nominal drive.
@@ -188,7 +194,7 @@ impl Simulation {
 
     fn build(scene: Scene) -> Result<Self> {
         let workers = Workers::new(scene.threads)?;
-        let body = scene.body.as_ref().map(make_body);
+        let body = scene.body.as_ref().map(|b| make_body(b, &scene.grid));
         let phi0 = initial_phase(&scene, body.as_ref().map(|b| &b.membrane));
         let params = FluidParams {
             nu: scene.nu,
@@ -393,6 +399,9 @@ impl Simulation {
         let Some(b) = self.body.as_mut() else { return };
         for (v, r) in b.velocities.iter_mut().zip(&b.membrane.mesh.positions) {
             *v = coupling::interpolate(&self.fluid, r);
+            if b.streamed_velocity {
+                *v += coupling::interpolate_force(&self.fluid.grid, &b.force_density, r);
+            }
         }
         for (r, v) in b.membrane.mesh.positions.iter_mut().zip(&b.velocities) {
             *r += v;
@@ -406,6 +415,9 @@ impl Simulation {
         b.node_forces.clear();
         for (r, f) in b.membrane.mesh.positions.iter().zip(&b.forces) {
             coupling::spread(&self.fluid.grid, r, f, &mut b.node_forces);
+        }
+        if b.streamed_velocity {
+            b.force_density.assign(&b.node_forces);
         }
     }
 
@@ -603,7 +615,7 @@ impl Simulation {
 }
 
 /// Builds the body's mesh and membrane from its spec.
-fn make_body(spec: &BodySpec) -> Body {
+fn make_body(spec: &BodySpec, grid: &crate::grid::Grid) -> Body {
     let c = Vector3::from(spec.center);
     let mesh = match spec.shape {
         ShapeKind::Biconcave => Mesh::biconcave(spec.mesh_level, spec.radius, c, spec.disk_axis),
@@ -619,6 +631,8 @@ fn make_body(spec: &BodySpec) -> Body {
         node_forces: Vec::with_capacity(8 * n),
         marker,
         limits: WatchLimits::default(),
+        streamed_velocity: spec.coupling == CouplingVelocity::Streamed,
+        force_density: coupling::ForceDensity::new(grid),
     }
 }
 
