@@ -189,7 +189,7 @@ pub const EMBEDDED_DEFAULT: &str = r#"{
   "radius": 6,
   "G": 0.075,
   "Re": 0.1,
-  "nu": 0.5
+  "nu": 0.1
 }"#;
 
 impl SceneConfig {

@@ -168,7 +168,9 @@ pub const SNAPSHOT_VERSION: u32 = 1;
 #[derive(Serialize, Deserialize)]
 struct Snapshot {
     version: u32,
-    config: SceneConfig,
+    /// The scene file as JSON (postcard is not self-describing, and the config skips its
+    /// unset keys when serialised).
+    config: String,
     inputs: Inputs,
     obs: Observables,
     flow: Vec<f64>,
@@ -553,7 +555,7 @@ impl Simulation {
     pub fn snapshot(&self) -> Vec<u8> {
         let s = Snapshot {
             version: SNAPSHOT_VERSION,
-            config: self.scene.config.clone(),
+            config: serde_json::to_string(&self.scene.config).expect("config serialises"),
             inputs: self.inputs,
             obs: self.obs,
             flow: self.fluid.flow.data.clone(),
@@ -572,7 +574,7 @@ impl Simulation {
         if s.version != SNAPSHOT_VERSION {
             return Err(Error::invalid(format!("snapshot version {} is not supported (this build reads {SNAPSHOT_VERSION})", s.version)));
         }
-        let mut sim = Self::build(Scene::resolve(s.config.clone())?)?;
+        let mut sim = Self::build(Scene::resolve(SceneConfig::from_json(Some(&s.config))?)?)?;
         sim.load(s)?;
         Ok(sim)
     }
@@ -581,7 +583,9 @@ impl Simulation {
     pub fn restore_into(&mut self, bytes: &[u8]) -> Result<()> {
         let s: Snapshot =
             postcard::from_bytes(bytes).map_err(|e| Error::invalid(format!("state bytes are not a capsule-lbm snapshot: {e}")))?;
-        if s.config != self.scene.config {
+        let mut theirs = SceneConfig::from_json(Some(&s.config))?;
+        theirs.threads = self.scene.config.threads; // results do not depend on the thread count
+        if theirs != self.scene.config {
             return Err(Error::invalid("the state belongs to a different scene"));
         }
         self.load(s)
@@ -602,6 +606,7 @@ impl Simulation {
             (Some(b), Some(pos), Some(nf)) if pos.len() == b.membrane.mesh.positions.len() => {
                 b.membrane.mesh.positions = pos.into_iter().map(Vector3::from).collect();
                 b.node_forces = nf.into_iter().map(|(node, force)| NodeForce { node, force }).collect();
+                b.force_density.assign(&b.node_forces);
             }
             (None, None, None) => {}
             _ => return Err(bad()),

@@ -1,0 +1,48 @@
+//! Snapshots: a restored simulation continues bit for bit, also across thread counts.
+
+use capsule_lbm::{Scene, SceneConfig, Simulation};
+
+const SCENE: &str = r#"{"scene":"shear","radius":4,"domain":[24,16,24],"G":0.1,"Re":0.1,"nu":0.1,"mesh_level":2}"#;
+
+fn sim(threads: usize) -> Simulation {
+    let mut c = SceneConfig::from_json(Some(SCENE)).unwrap();
+    c.threads = Some(threads);
+    Simulation::new(Scene::resolve(c).unwrap()).unwrap()
+}
+
+fn bits(o: &capsule_lbm::Observables) -> Vec<u64> {
+    [o.time, o.d_xz, o.inclination, o.centroid[0], o.centroid[1], o.centroid[2], o.area, o.volume, o.max_velocity, o.marker[0], o.marker[2]]
+        .iter()
+        .map(|v| v.to_bits())
+        .collect()
+}
+
+#[test]
+fn restored_snapshot_continues_bit_for_bit_with_any_thread_count() {
+    let mut a = sim(2);
+    a.advance(0.05).unwrap();
+    let state = a.snapshot();
+    a.set_wall_velocity(0.5).unwrap();
+    a.advance(0.05).unwrap();
+    let mut b = Simulation::restore(&state).unwrap();
+    b.set_wall_velocity(0.5).unwrap();
+    b.advance(0.05).unwrap();
+    assert_eq!(bits(a.observables()), bits(b.observables()));
+    assert!(a.observables().d_xz > 0.0, "the body deforms under shear");
+    let mut c = sim(1);
+    c.restore_into(&state).unwrap();
+    c.set_wall_velocity(0.5).unwrap();
+    c.advance(0.05).unwrap();
+    assert_eq!(bits(a.observables()), bits(c.observables()));
+    assert_eq!(a.velocity_field(), c.velocity_field());
+}
+
+#[test]
+fn garbage_state_is_refused_with_a_message() {
+    let mut a = sim(1);
+    let err = a.restore_into(&[1, 2, 3]).unwrap_err();
+    assert!(err.message().contains("snapshot"), "{err}");
+    let other = Simulation::from_json(Some(r#"{"scene":"shear","shape":"none","domain":[8,4,16],"wall_velocity":0.01,"nu":0.1}"#)).unwrap();
+    let err = a.restore_into(&other.snapshot()).unwrap_err();
+    assert!(err.message().contains("different scene"), "{err}");
+}
