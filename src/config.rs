@@ -43,12 +43,16 @@ pub fn speed_limit(nu: f64) -> f64 {
 /// Largest stable K¹ of the explicit membrane coupling (the step order of §2.4 moves the
 /// particles with u(t) and feeds back forces of r(t), so stiff membranes blow up), fitted to
 /// `examples/membrane_stability.rs` (`docs/data/membrane_stability.csv`).
+/// The probe stretches a sphere at rest by 5 % and bisects on K¹ for relaxation.
 /// With `coupling_velocity = "paper"`: `2.2e-3 · l0^1.24 · (1 − 1.1 μ)` for mean edge `l0`
 /// (measured 3.3e-3 at l0 = 1.44, μ = 0.05; 1.6e-3 at μ = 0.5; 1.4e-3 at l0 = 0.73).
+/// With `"streamed"`: `0.074 · l0^0.5` (measured 0.090–0.103 at l0 = 1.44 and
+/// 0.064–0.073 at l0 = 0.73 for μ = 0.05–0.5). Deformed membranes in shear can fail
+/// below these limits; the watchdog stops them.
 pub fn k1_limit(coupling: CouplingVelocity, nu: f64, mean_edge: f64) -> f64 {
     match coupling {
         CouplingVelocity::Paper => 2.2e-3 * mean_edge.powf(1.24) * (1.0 - 1.1 * nu).max(0.0),
-        CouplingVelocity::Streamed => 2.2e-3 * mean_edge.powf(1.24) * (1.0 - 1.1 * nu).max(0.0) * 10.0,
+        CouplingVelocity::Streamed => 0.074 * mean_edge.sqrt(),
     }
 }
 
@@ -56,7 +60,7 @@ pub fn k1_limit(coupling: CouplingVelocity, nu: f64, mean_edge: f64) -> f64 {
 pub fn k1_limit_formula(coupling: CouplingVelocity) -> &'static str {
     match coupling {
         CouplingVelocity::Paper => "2.2e-3·l0^1.24·(1 − 1.1·nu)",
-        CouplingVelocity::Streamed => "2.2e-2·l0^1.24·(1 − 1.1·nu)",
+        CouplingVelocity::Streamed => "0.074·l0^0.5",
     }
 }
 
