@@ -1,0 +1,107 @@
+//! `fmu-pack` (run as `cargo fmu`): builds the FMU's cdylib in release and writes
+//! `<target>/fmu/capsule_lbm.fmu` with `modelDescription.xml`, `binaries/linux64/capsule_lbm.so`
+//! and `documentation/index.html`, the XML and the page generated from the variable table.
+//!
+//! `main` is build → package → exit code; errors name the step and the file.
+
+use capsule_lbm_fmu::xml;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitCode, Stdio};
+
+fn main() -> ExitCode {
+    match run() {
+        Ok(path) => {
+            println!("{}", path.display());
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("fmu-pack: error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run() -> Result<PathBuf, String> {
+    if !(cfg!(target_os = "linux") && cfg!(target_arch = "x86_64")) {
+        return Err("only the linux64 platform (Linux, x86_64) is packaged".into());
+    }
+    let so = build_cdylib()?;
+    let target_dir = so
+        .parent()
+        .and_then(Path::parent)
+        .ok_or_else(|| format!("unexpected artifact path {}", so.display()))?;
+    let out_dir = target_dir.join("fmu");
+    std::fs::create_dir_all(&out_dir)
+        .map_err(|e| format!("creating {}: {e}", out_dir.display()))?;
+    let fmu = out_dir.join(format!("{}.fmu", xml::MODEL_IDENTIFIER));
+    let binary = std::fs::read(&so).map_err(|e| format!("reading {}: {e}", so.display()))?;
+    package(&fmu, &binary).map_err(|e| format!("writing {}: {e}", fmu.display()))?;
+    Ok(fmu)
+}
+
+/// `cargo build --release -p capsule_lbm_fmu --lib`, and the path of the `.so` it made.
+fn build_cdylib() -> Result<PathBuf, String> {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let manifest = Path::new(env!("CARGO_MANIFEST_DIR")).join("Cargo.toml");
+    let out = Command::new(&cargo)
+        .args([
+            "build",
+            "--release",
+            "--lib",
+            "--message-format=json-render-diagnostics",
+            "--manifest-path",
+        ])
+        .arg(&manifest)
+        .stderr(Stdio::inherit())
+        .output()
+        .map_err(|e| format!("running {cargo}: {e}"))?;
+    if !out.status.success() {
+        return Err(format!(
+            "cargo build of the FMU library failed ({})",
+            out.status
+        ));
+    }
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    for line in stdout.lines() {
+        let Ok(msg) = serde_json::from_str::<serde_json::Value>(line) else {
+            continue;
+        };
+        if msg["reason"] != "compiler-artifact" || msg["target"]["name"] != "capsule_lbm_fmu" {
+            continue;
+        }
+        if let Some(files) = msg["filenames"].as_array()
+            && let Some(so) = files
+                .iter()
+                .filter_map(|f| f.as_str())
+                .find(|f| f.ends_with(".so"))
+        {
+            return Ok(PathBuf::from(so));
+        }
+    }
+    Err("cargo build reported no .so for capsule_lbm_fmu".into())
+}
+
+fn package(fmu: &Path, binary: &[u8]) -> std::io::Result<()> {
+    use zip::write::SimpleFileOptions;
+    let tmp = fmu.with_extension("fmu.tmp");
+    let mut z = zip::ZipWriter::new(std::fs::File::create(&tmp)?);
+    let text = SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated)
+        .unix_permissions(0o644);
+    let exe = text.unix_permissions(0o755);
+    z.start_file("modelDescription.xml", text)?;
+    z.write_all(xml::model_description().as_bytes())?;
+    z.add_directory("binaries/", text.unix_permissions(0o755))?;
+    z.add_directory("binaries/linux64/", text.unix_permissions(0o755))?;
+    z.start_file(
+        format!("binaries/linux64/{}.so", xml::MODEL_IDENTIFIER),
+        exe,
+    )?;
+    z.write_all(binary)?;
+    z.add_directory("documentation/", text.unix_permissions(0o755))?;
+    z.start_file("documentation/index.html", text)?;
+    z.write_all(xml::documentation().as_bytes())?;
+    z.finish()?;
+    std::fs::rename(&tmp, fmu)
+}

@@ -1,0 +1,24 @@
+/*!
+capsule_lbm_fmu: the FMI 2.0 Co-Simulation FMU of capsule-lbm, a thin shell over
+[`capsule_lbm::Simulation`].
+
+- [`vars`]: the one variable table; value reference = position.
+- [`values`]: parameter values and the scene JSON built from them.
+- [`xml`]: modelDescription.xml, documentation/index.html and the GUID, from the table.
+- [`instance`]: one instance's state machine, in safe Rust.
+- [`exports`]: the 34 `fmi2…` C functions, each inside a panic boundary.
+- [`fmi2`]: the FMI 2.0 C types, written from the standard.
+- [`helper_thread`]: builds simulations off the host's thread, so `dlclose` unloads the library.
+
+`cargo fmu` (an alias for the `fmu-pack` binary) builds the cdylib in release and writes
+`target/fmu/capsule_lbm.fmu`.
+*/
+#![warn(missing_docs)]
+
+pub mod exports;
+pub mod fmi2;
+pub mod helper_thread;
+pub mod instance;
+pub mod values;
+pub mod vars;
+pub mod xml;

@@ -1,0 +1,482 @@
+/*!
+The one table of the FMU's variables. The dispatch code ([`crate::instance`]) and the
+modelDescription.xml generator ([`crate::xml`]) both read [`VARS`], and the GUID is a hash of
+what the generator writes from it, so value references, names, types and the GUID cannot drift.
+
+A variable's value reference is its position in [`VARS`] (checked by a test), and its
+ModelVariables index is that position plus one.
+
+Parameter start values are those of the embedded default scene (`capsule_lbm::config::
+EMBEDDED_DEFAULT`); a parameter left at its "default" value is left out of the scene JSON so
+the scene's own default applies (see [`Var::default_rule`]).
+*/
+
+/// Every variable, by name; `Id as usize` is the value reference.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[allow(missing_docs)]
+pub enum Id {
+    Scene,
+    Shape,
+    Radius,
+    G,
+    Re,
+    ViscosityRatio,
+    CShear,
+    CArea,
+    CVolume,
+    MeshLevel,
+    Lx,
+    Ly,
+    Lz,
+    OffsetZ,
+    Nu,
+    TracePath,
+    WallVelocity,
+    PressureDrop,
+    Dxz,
+    Inclination,
+    CentroidX,
+    CentroidY,
+    CentroidZ,
+    Area,
+    Volume,
+    MaxVelocity,
+}
+
+/// FMI 2.0 causality.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Causality {
+    /// Set before the end of initialization; fixed for the run.
+    Parameter,
+    /// Set by the master at communication points.
+    Input,
+    /// Read by the master.
+    Output,
+}
+
+/// FMI 2.0 variability.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Variability {
+    /// Fixed after initialization (every parameter: `Simulation` has no setter for them).
+    Fixed,
+    /// Changes continuously in time (inputs and outputs).
+    Continuous,
+}
+
+/// The base type and the start value (none for outputs, whose `initial` is "calculated").
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Start {
+    /// fmi2Real with its start.
+    Real(f64),
+    /// fmi2Integer with its start.
+    Integer(i32),
+    /// fmi2String with its start.
+    String(&'static str),
+    /// fmi2Real output, initial = "calculated".
+    RealOutput,
+}
+
+/// The base types the dispatch distinguishes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Type {
+    /// fmi2Real
+    Real,
+    /// fmi2Integer
+    Integer,
+    /// fmi2String
+    String,
+}
+
+impl Type {
+    /// The FMI element name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Type::Real => "Real",
+            Type::Integer => "Integer",
+            Type::String => "String",
+        }
+    }
+}
+
+/// When a parameter's value means "leave the key out, use the scene's default".
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DefaultRule {
+    /// Never left out (inputs, outputs, `scene` unless empty).
+    Never,
+    /// Left out when 0 (or "" for strings).
+    Zero,
+    /// Left out when negative (C_a, C_A, C_V: 0 is a meaningful value there).
+    Negative,
+}
+
+/// One variable.
+#[derive(Clone, Copy, Debug)]
+pub struct Var {
+    /// Dispatch key; `id as usize` is the value reference.
+    pub id: Id,
+    /// The name hosts see.
+    pub name: &'static str,
+    /// FMI causality.
+    pub causality: Causality,
+    /// FMI variability.
+    pub variability: Variability,
+    /// Type and start value.
+    pub start: Start,
+    /// Unit (a name from [`UNITS`]); Real variables only.
+    pub unit: Option<&'static str>,
+    /// When the value means "the scene's default" (parameters).
+    pub default_rule: DefaultRule,
+    /// The scene JSON key the parameter feeds (None for inputs, outputs, `trace_path`, and
+    /// the domain lengths, which feed `domain` together).
+    pub scene_key: Option<&'static str>,
+    /// For a person.
+    pub description: &'static str,
+}
+
+impl Var {
+    /// Value reference.
+    pub fn vr(&self) -> u32 {
+        self.id as u32
+    }
+
+    /// Index in ModelVariables (1-based).
+    pub fn index(&self) -> usize {
+        self.id as usize + 1
+    }
+
+    /// Base type.
+    pub fn ty(&self) -> Type {
+        match self.start {
+            Start::Real(_) | Start::RealOutput => Type::Real,
+            Start::Integer(_) => Type::Integer,
+            Start::String(_) => Type::String,
+        }
+    }
+}
+
+/// Units used by the variables: `(name, description)`. Lattice units are not SI, so they
+/// carry no BaseUnit; `rad` has its SI base unit.
+pub const UNITS: &[(&str, &str)] = &[
+    ("dx", "lattice spacing (length unit of the lattice)"),
+    (
+        "dx2/dt",
+        "lattice viscosity unit, lattice spacing squared per lattice step",
+    ),
+    (
+        "dx/dt",
+        "lattice velocity unit, lattice spacing per lattice step",
+    ),
+    ("rad", "radian"),
+];
+
+use Causality::*;
+use DefaultRule::*;
+use Variability::*;
+
+const fn param(
+    id: Id,
+    name: &'static str,
+    start: Start,
+    unit: Option<&'static str>,
+    rule: DefaultRule,
+    key: Option<&'static str>,
+    description: &'static str,
+) -> Var {
+    Var {
+        id,
+        name,
+        causality: Parameter,
+        variability: Fixed,
+        start,
+        unit,
+        default_rule: rule,
+        scene_key: key,
+        description,
+    }
+}
+
+const fn output(
+    id: Id,
+    name: &'static str,
+    unit: Option<&'static str>,
+    description: &'static str,
+) -> Var {
+    Var {
+        id,
+        name,
+        causality: Output,
+        variability: Continuous,
+        start: Start::RealOutput,
+        unit,
+        default_rule: Never,
+        scene_key: None,
+        description,
+    }
+}
+
+/// The table.
+pub const VARS: &[Var] = &[
+    param(
+        Id::Scene,
+        "scene",
+        Start::String("shear"),
+        None,
+        Zero,
+        Some("scene"),
+        "Flow problem: \"shear\" (walls at z = 0, Lz moving at -u_w, +u_w), \"pipe\" (square duct driven by a pressure drop) or \"periodic\"; \"\" = shear",
+    ),
+    param(
+        Id::Shape,
+        "shape",
+        Start::String(""),
+        None,
+        Zero,
+        Some("shape"),
+        "Body: \"sphere\", \"biconcave\" (Evans-Fung disk) or \"none\" (fluid only); \"\" = the scene's default (sphere; none for periodic)",
+    ),
+    param(
+        Id::Radius,
+        "radius",
+        Start::Real(6.0),
+        Some("dx"),
+        Zero,
+        Some("radius"),
+        "Body radius R (also the length scale of Re in shear); 0 = the scene's default (shear 12, pipe 16)",
+    ),
+    param(
+        Id::G,
+        "G",
+        Start::Real(0.075),
+        None,
+        Zero,
+        Some("G"),
+        "Dimensionless modulus: shear mu*Gamma*R/K1, pipe mu*u_mean/K1; 0 = the scene's default",
+    ),
+    param(
+        Id::Re,
+        "Re",
+        Start::Real(0.1),
+        None,
+        Zero,
+        Some("Re"),
+        "Reynolds number: shear Gamma*R^2/nu, pipe H*u_mean/nu; 0 = the scene's default (shear 0.025, pipe 0.71)",
+    ),
+    param(
+        Id::ViscosityRatio,
+        "viscosity_ratio",
+        Start::Real(1.0),
+        None,
+        Zero,
+        Some("viscosity_ratio"),
+        "Viscosity ratio eta = mu_B/mu_A of the inner to the outer fluid (phase field on when != 1); 0 = 1",
+    ),
+    param(
+        Id::CShear,
+        "C_a",
+        Start::Real(-1.0),
+        None,
+        Negative,
+        Some("C_a"),
+        "Shear spring coefficient K^a over the mean K_m; < 0 = the scene's default (shear 1, pipe 0.01)",
+    ),
+    param(
+        Id::CArea,
+        "C_A",
+        Start::Real(-1.0),
+        None,
+        Negative,
+        Some("C_A"),
+        "Area constraint coefficient K^A over the mean K_m; < 0 = the scene's default (1)",
+    ),
+    param(
+        Id::CVolume,
+        "C_V",
+        Start::Real(-1.0),
+        None,
+        Negative,
+        Some("C_V"),
+        "Volume constraint coefficient K^V over the mean K_m; < 0 = the scene's default (1)",
+    ),
+    param(
+        Id::MeshLevel,
+        "mesh_level",
+        Start::Integer(0),
+        None,
+        Zero,
+        Some("mesh_level"),
+        "Octahedron subdivision level n of the membrane mesh (8*4^n triangles), 1..7; 0 = mean edge <= 1.5 dx",
+    ),
+    param(
+        Id::Lx,
+        "Lx",
+        Start::Integer(0),
+        None,
+        Zero,
+        None,
+        "Domain length along x (flow direction), in dx; Lx = Ly = Lz = 0 = the scene's default domain (shear 10R x 5R x 10R, pipe 8R x 4R x 4R)",
+    ),
+    param(
+        Id::Ly,
+        "Ly",
+        Start::Integer(0),
+        None,
+        Zero,
+        None,
+        "Domain length along y, in dx; 0 together with Lx and Lz = the scene's default",
+    ),
+    param(
+        Id::Lz,
+        "Lz",
+        Start::Integer(0),
+        None,
+        Zero,
+        None,
+        "Domain length along z (wall-normal in shear), in dx; 0 together with Lx and Ly = the scene's default",
+    ),
+    param(
+        Id::OffsetZ,
+        "offset_z",
+        Start::Real(0.0),
+        None,
+        Zero,
+        Some("offset_z"),
+        "Pipe only: initial offset Z0 = (z_c0 - H/2)/(H/2) of the body's centre, in (-1, 1)",
+    ),
+    param(
+        Id::Nu,
+        "nu",
+        Start::Real(0.5),
+        Some("dx2/dt"),
+        Zero,
+        Some("nu"),
+        "Viscosity mu_A of the outer fluid in lattice units, (0, 0.75]; 0 = the scene's default (0.5)",
+    ),
+    param(
+        Id::TracePath,
+        "trace_path",
+        Start::String(""),
+        None,
+        Zero,
+        None,
+        "MCAP trace file written from the end of initialization to fmi2Terminate; \"\" = no trace",
+    ),
+    Var {
+        id: Id::WallVelocity,
+        name: "wall_velocity",
+        causality: Input,
+        variability: Continuous,
+        start: Start::Real(1.0),
+        unit: None,
+        default_rule: Never,
+        scene_key: None,
+        description: "Shear scene: wall speed as a ratio of the nominal u_w (1 = nominal, 0 = off, < 0 reversed); no effect in the pipe",
+    },
+    Var {
+        id: Id::PressureDrop,
+        name: "pressure_drop",
+        causality: Input,
+        variability: Continuous,
+        start: Start::Real(0.0),
+        unit: None,
+        default_rule: Never,
+        scene_key: None,
+        description: "Pipe and periodic scenes: pressure drop as a ratio of the nominal (1 = nominal; set it to 1 to drive a pipe); no effect in shear",
+    },
+    output(
+        Id::Dxz,
+        "D_xz",
+        None,
+        "Taylor deformation parameter D_xz = (L - B)/(L + B) in the x-z plane (0 without a body)",
+    ),
+    output(
+        Id::Inclination,
+        "inclination",
+        Some("rad"),
+        "Inclination of the body's major axis to x in the x-z plane",
+    ),
+    output(
+        Id::CentroidX,
+        "centroid_x",
+        None,
+        "Body centroid x/Lx (unwrapped across the periodic boundary)",
+    ),
+    output(Id::CentroidY, "centroid_y", None, "Body centroid y/Ly"),
+    output(Id::CentroidZ, "centroid_z", None, "Body centroid z/Lz"),
+    output(Id::Area, "area", None, "Membrane area A/A0"),
+    output(Id::Volume, "volume", None, "Enclosed volume V/V0"),
+    output(
+        Id::MaxVelocity,
+        "max_velocity",
+        Some("dx/dt"),
+        "Largest fluid speed |u| over the lattice, in lattice units",
+    ),
+];
+
+/// The variable with value reference `vr`.
+pub fn by_vr(vr: u32) -> Option<&'static Var> {
+    VARS.get(vr as usize)
+}
+
+/// The variable called `name`.
+pub fn by_name(name: &str) -> Option<&'static Var> {
+    VARS.iter().find(|v| v.name == name)
+}
+
+/// DefaultExperiment: `(startTime, stopTime, stepSize)` in scene time t* (t*Gamma in shear,
+/// t*u_mean/D in the pipe).
+pub const DEFAULT_EXPERIMENT: (f64, f64, f64) = (0.0, 2.0, 0.1);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn value_reference_is_the_position() {
+        for (i, v) in VARS.iter().enumerate() {
+            assert_eq!(v.id as usize, i, "{} is at position {i}", v.name);
+        }
+        assert_eq!(VARS.len(), Id::MaxVelocity as usize + 1);
+    }
+
+    #[test]
+    fn names_are_unique_and_found() {
+        for v in VARS {
+            assert_eq!(by_name(v.name).map(|w| w.id), Some(v.id));
+            assert_eq!(by_vr(v.vr()).map(|w| w.name), Some(v.name));
+        }
+        assert!(by_vr(VARS.len() as u32).is_none());
+    }
+
+    #[test]
+    fn units_are_defined_and_only_on_reals() {
+        for v in VARS {
+            if let Some(u) = v.unit {
+                assert!(
+                    UNITS.iter().any(|(n, _)| *n == u),
+                    "{}: unit {u} undefined",
+                    v.name
+                );
+                assert_eq!(
+                    v.ty(),
+                    Type::Real,
+                    "{}: FMI 2.0 units are for Real variables",
+                    v.name
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn every_scene_key_is_a_scene_config_key() {
+        // A key the scene rejects would make every instance fail; SceneConfig denies unknown keys.
+        for v in VARS.iter().filter_map(|v| v.scene_key) {
+            let json = match v {
+                "scene" => r#"{"scene":"shear"}"#.to_string(),
+                "shape" => r#"{"shape":"sphere"}"#.to_string(),
+                "mesh_level" => r#"{"mesh_level":2}"#.to_string(),
+                k => format!(r#"{{"{k}":0.5}}"#),
+            };
+            capsule_lbm::SceneConfig::from_json(Some(&json)).unwrap_or_else(|e| panic!("{v}: {e}"));
+        }
+    }
+}
