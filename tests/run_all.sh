@@ -19,3 +19,7 @@ echo "== Python test venv (.venv)"
 
 echo "== Rust tests (release)"
 cargo test --release --workspace
+
+echo "== FMU: cargo fmu, then fmpy and a C host on the official FMI headers (tests/python/test_fmu.py)"
+cargo fmu
+.venv/bin/python -m pytest -q tests/python/test_fmu.py

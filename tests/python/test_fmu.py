@@ -1,0 +1,449 @@
+"""FMI 2.0 Co-Simulation FMU (issue 4): validation, physics through the FMU interface, state,
+errors, repeated loading, and a C host on the official headers.
+
+The FMU is built by `cargo fmu` (the fixture runs it; it is a no-op when up to date). Every
+scene is tiny (R = 4, mesh level 2, 24x16x24 lattice, nu = 0.1) so the file runs in about a
+minute on two cores.
+"""
+
+import ctypes
+import math
+import os
+import re
+import shutil
+import subprocess
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import fmpy
+from fmpy import extract, read_model_description, simulate_fmu
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import (
+    FMU2Slave,
+    fmi2CallbackAllocateMemoryTYPE,
+    fmi2CallbackFreeMemoryTYPE,
+    fmi2CallbackFunctions,
+    fmi2CallbackLoggerTYPE,
+    fmi2LastSuccessfulTime,
+    fmi2Terminated,
+)
+from fmpy.validation import validate_fmu
+
+ROOT = Path(__file__).resolve().parents[2]
+
+# The tiny shear scene: Gamma = Re nu / R^2 = 6.25e-4, 1600 lattice steps per t*,
+# K1 = nu Gamma R / G = 2.5e-3 (below the ~3e-3 this explicit coupling tolerates).
+TINY = dict(radius=4.0, mesh_level=2, Lx=24, Ly=16, Lz=24, nu=0.1, Re=0.1, G=0.1)
+
+OUTPUTS = ["D_xz", "inclination", "centroid_x", "centroid_y", "centroid_z", "area", "volume", "max_velocity"]
+
+FMI2_CS_FUNCTIONS = """GetTypesPlatform GetVersion SetDebugLogging Instantiate FreeInstance SetupExperiment
+EnterInitializationMode ExitInitializationMode Terminate Reset GetReal GetInteger GetBoolean GetString
+SetReal SetInteger SetBoolean SetString GetFMUstate SetFMUstate FreeFMUstate SerializedFMUstateSize
+SerializeFMUstate DeSerializeFMUstate GetDirectionalDerivative SetRealInputDerivatives
+GetRealOutputDerivatives DoStep CancelStep GetStatus GetRealStatus GetIntegerStatus GetBooleanStatus
+GetStringStatus""".split()
+
+
+@pytest.fixture(scope="module")
+def fmu_path():
+    out = subprocess.run(["cargo", "fmu"], cwd=ROOT, capture_output=True, text=True)
+    assert out.returncode == 0, f"cargo fmu failed:\n{out.stderr}"
+    path = Path(out.stdout.strip().splitlines()[-1])
+    assert path == ROOT / "target" / "fmu" / "capsule_lbm.fmu" or path.name == "capsule_lbm.fmu", path
+    assert path.is_file()
+    return path
+
+
+@pytest.fixture(scope="module")
+def unzipdir(fmu_path, tmp_path_factory):
+    return extract(str(fmu_path), unzipdir=str(tmp_path_factory.mktemp("fmu")))
+
+
+@pytest.fixture(scope="module")
+def md(unzipdir):
+    return read_model_description(unzipdir)
+
+
+class Instance:
+    """One FMU instance through fmpy's FMU2Slave, with the log messages collected."""
+
+    def __init__(self, unzipdir, md, name="capsule", logging=False, guid=None):
+        self.vars = {v.name: v for v in md.modelVariables}
+        self.messages = []
+
+        def log(env, instance, status, category, message):
+            self.messages.append((status, category.decode(), message.decode()))
+
+        self._log = fmi2CallbackLoggerTYPE(log)  # kept alive as long as the instance
+        self.callbacks = fmi2CallbackFunctions()
+        self.callbacks.logger = self._log
+        self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(fmpy.calloc)
+        self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(fmpy.free)
+        # fmpy's C proxy formats the variadic message before calling `log`.
+        from fmpy.logging import addLoggerProxy
+
+        addLoggerProxy(ctypes.byref(self.callbacks))
+        self.slave = FMU2Slave(
+            guid=guid or md.guid,
+            unzipDirectory=unzipdir,
+            modelIdentifier=md.coSimulation.modelIdentifier,
+            instanceName=name,
+        )
+        self.slave.instantiate(callbacks=self.callbacks, loggingOn=logging)
+        self.time = 0.0
+
+    def set(self, **values):
+        for name, x in values.items():
+            v = self.vars[name]
+            if v.type == "Real":
+                self.slave.setReal([v.valueReference], [float(x)])
+            elif v.type == "Integer":
+                self.slave.setInteger([v.valueReference], [int(x)])
+            else:
+                self.slave.setString([v.valueReference], [str(x)])
+
+    def init(self, **values):
+        self.slave.setupExperiment(startTime=0.0)
+        self.slave.enterInitializationMode()
+        self.set(**values)
+        self.slave.exitInitializationMode()
+
+    def get(self, *names):
+        return self.slave.getReal([self.vars[n].valueReference for n in names])
+
+    def step(self, h):
+        self.slave.doStep(currentCommunicationPoint=self.time, communicationStepSize=h)
+        self.time += h
+
+    def errors(self):
+        return [m for s, _, m in self.messages if s >= 3]
+
+    def close(self):
+        self.slave.terminate()
+        self.slave.freeInstance()
+        self.slave.freeLibrary()
+
+
+def trajectory(inst, n, h):
+    rows = []
+    for _ in range(n):
+        inst.step(h)
+        rows.append(inst.get(*OUTPUTS))
+    return np.array(rows)
+
+
+# ---- the archive and its description -------------------------------------------------------
+
+
+def test_fmpy_validate_passes(fmu_path, md, unzipdir):
+    assert validate_fmu(str(fmu_path)) == []
+    names = {v.name: v for v in md.modelVariables}
+    params = "scene shape radius G Re viscosity_ratio C_a C_A C_V mesh_level Lx Ly Lz offset_z nu trace_path".split()
+    assert [n for n in names if names[n].causality == "parameter"] == params
+    assert [n for n in names if names[n].causality == "input"] == ["wall_velocity", "pressure_drop"]
+    assert [n for n in names if names[n].causality == "output"] == OUTPUTS
+    assert names["wall_velocity"].start == "1" and names["pressure_drop"].start == "0"
+    for n in ["scene", "shape", "trace_path"]:
+        assert names[n].type == "String"
+    for n in ["mesh_level", "Lx", "Ly", "Lz"]:
+        assert names[n].type == "Integer"
+    cs = md.coSimulation
+    assert cs.canHandleVariableCommunicationStepSize and cs.canGetAndSetFMUstate and cs.canSerializeFMUstate
+    assert md.defaultExperiment.stopTime == "2" and md.defaultExperiment.stepSize == "0.1"
+    assert re.fullmatch(r"\{[0-9a-f]{8}(-[0-9a-f]{4}){3}-[0-9a-f]{12}\}", md.guid)
+    # No output depends directly on an input (see fmu/src/xml.rs).
+    assert all(u.dependencies == [] for u in md.outputs)
+    with zipfile.ZipFile(fmu_path) as z:
+        files = set(z.namelist())
+    assert {"modelDescription.xml", "binaries/linux64/capsule_lbm.so", "documentation/index.html"} <= files
+    # All 34 functions, by the standard's names.
+    lib = ctypes.CDLL(os.path.join(unzipdir, "binaries", "linux64", "capsule_lbm.so"))
+    missing = [f for f in FMI2_CS_FUNCTIONS if not hasattr(lib, "fmi2" + f)]
+    assert len(FMI2_CS_FUNCTIONS) == 34 and missing == []
+
+
+# ---- physics through the FMU ------------------------------------------------------------------
+
+
+def taylor_dxz(G, poisson=0.76, shear_modulus_over_k1=0.4577):
+    """Barthes-Biesel & Rallison small-deformation D_xz for the scene's G (docs/membrane.md:
+    Ca = G K1/G_s with G_s = 0.4577 K1 for the octahedral sphere mesh, nu_s = 0.76)."""
+    ca = G / shear_modulus_over_k1
+    return 1.25 * (2 + poisson) / (1 + poisson) * ca
+
+
+def test_driven_restoration(fmu_path):
+    """wall_velocity = 1 for t* < 1, then 0: D_xz rises, then relaxes toward 0 (paper Fig. 13)."""
+    signal = np.array(
+        [(0.0, 1.0, 0.0), (1.0, 1.0, 0.0), (1.0, 0.0, 0.0), (2.0, 0.0, 0.0)],
+        dtype=[("time", float), ("wall_velocity", float), ("pressure_drop", float)],
+    )
+    r = simulate_fmu(str(fmu_path), start_values=TINY, input=signal, stop_time=2.0, output_interval=0.05, output=["D_xz", "volume"])
+    t, d = r["time"], r["D_xz"]
+    assert abs(d[0]) < 1e-9, "a sphere starts undeformed"
+    k = int(np.argmax(d))
+    peak = d[k]
+    # The drive stops at t* = 1: the peak is there, a good fraction of the steady Taylor value
+    # (the capsule is still deforming at t* = 1), and not above it.
+    assert 0.95 <= t[k] <= 1.1, t[k]
+    assert 0.3 * taylor_dxz(0.1) < peak < 1.2 * taylor_dxz(0.1), (peak, taylor_dxz(0.1))
+    assert np.all(np.diff(d[: k + 1]) > 0), "D_xz rises while driven"
+    after = d[k:]
+    assert np.all(np.diff(after) < 1e-4), f"relaxation is not monotone: {after}"
+    assert after[-1] < 0.5 * peak, (after[-1], peak)
+
+
+def duct_profile(terms=60):
+    """Square duct of side H under gradient G/mu = 1, H = 1: centreline speed and mean speed
+    from the series solution (e.g. White, Viscous Fluid Flow, Eq. 3-48)."""
+    a = 0.5
+    centre = 0.0
+    mean = 0.0
+    for n in range(1, 2 * terms, 2):
+        centre += (-1) ** ((n - 1) // 2) * (1 - 1 / math.cosh(n * math.pi / 2)) / n**3
+        mean += math.tanh(n * math.pi / 2) / n**5
+    centre *= 16 * a * a / math.pi**3
+    mean = a * a / 3 * (1 - (192 / math.pi**5) * mean)
+    return centre, mean
+
+
+def test_pipe_pressure_drop_moves_the_capsule_downstream(fmu_path):
+    """A pipe scene driven by the pressure_drop input: the centred capsule is carried downstream
+    at the speed Faxen's law gives from the duct's analytic profile, U = u(0) + R^2/6 lap(u)."""
+    pipe = dict(TINY, scene="pipe", Lz=16, Re=1.0, G=0.3, C_a=1.0)
+    # Control: pressure_drop keeps its start value 0 -> no flow, the capsule stays.
+    still = simulate_fmu(str(fmu_path), start_values=pipe, stop_time=0.2, output_interval=0.1, output=["centroid_x", "max_velocity"])
+    assert np.all(still["max_velocity"] < 1e-12) and np.allclose(still["centroid_x"], 0.5, rtol=0, atol=1e-12)
+
+    r = simulate_fmu(str(fmu_path), start_values=dict(pipe, pressure_drop=1.0), stop_time=1.5, output_interval=0.25,
+                     output=["centroid_x", "centroid_y", "centroid_z"])
+    t, cx = r["time"], r["centroid_x"]
+    # Expected, from the scene's definitions only: t* = t u_mean / D with D = 2R, so over
+    # dt* the capsule moves (U/u_mean) dt* D, a fraction (U/u_mean) dt* D / Lx of the domain.
+    H, R, Lx = 16.0, 4.0, 24.0
+    centre, mean = duct_profile()  # per unit G/mu, H = 1
+    u_ratio = centre / mean - (R / H) ** 2 / 6 / mean  # lap(u) = -G/mu
+    assert 1.7 < u_ratio < 1.9, u_ratio
+    i0, i1 = list(t).index(0.5), list(t).index(1.5)  # after the start-up (viscous time H^2/(2 pi^2 nu) ~ 0.1 t*)
+    expected = u_ratio * (t[i1] - t[i0]) * 2 * R / Lx
+    moved = cx[i1] - cx[i0]
+    assert abs(moved / expected - 1) < 0.15, (moved, expected)
+    assert np.all(np.diff(cx) > 0), "always downstream"
+    assert np.allclose(r["centroid_y"], 0.5, atol=1e-6) and np.allclose(r["centroid_z"], 0.5, atol=1e-6), "stays centred"
+
+
+# ---- instances and state ------------------------------------------------------------------------
+
+
+def test_two_instances_side_by_side_match_separate_runs(unzipdir, md):
+    n, h = 4, 0.05
+
+    def alone(G):
+        i = Instance(unzipdir, md, name=f"G{G}")
+        i.init(**dict(TINY, G=G))
+        rows = trajectory(i, n, h)
+        i.close()
+        return rows
+
+    a_alone, b_alone = alone(0.1), alone(0.2)
+    a, b = Instance(unzipdir, md, name="a"), Instance(unzipdir, md, name="b")
+    a.init(**dict(TINY, G=0.1))
+    b.init(**dict(TINY, G=0.2))
+    a_rows, b_rows = [], []
+    for _ in range(n):
+        a.step(h)
+        b.step(h)
+        a_rows.append(a.get(*OUTPUTS))
+        b_rows.append(b.get(*OUTPUTS))
+    a.close()
+    b.close()
+    assert np.array_equal(np.array(a_rows), a_alone)
+    assert np.array_equal(np.array(b_rows), b_alone)
+    # The runs differ (the test could tell them apart): early on the deformation is set by the
+    # flow, so the softer capsule (larger G) is only slightly ahead.
+    assert b_alone[-1][0] > a_alone[-1][0] * (1 + 1e-3), "a softer capsule (larger G) deforms more"
+
+
+def test_state_round_trip_is_bit_exact(unzipdir, md):
+    i = Instance(unzipdir, md)
+    i.init(**TINY)
+    i.step(0.1)
+    state = i.slave.getFMUstate()
+    t0 = i.time
+    first = trajectory(i, 4, 0.05)
+    # Roll back and replay, with another step size: whole lattice steps, remainder carried.
+    i.slave.setFMUstate(state)
+    i.time = t0
+    replay = trajectory(i, 2, 0.1)
+    assert np.array_equal(replay, first[1::2])
+    # Serialize, and continue in a fresh instance that had other (default) parameters.
+    blob = i.slave.serializeFMUstate(state)
+    i.slave.freeFMUstate(state)
+    j = Instance(unzipdir, md, name="fresh")
+    j.init()
+    assert abs(j.get("D_xz")[0]) < 1e-9
+    j.slave.setFMUstate(j.slave.deSerializeFMUstate(blob))
+    assert j.slave.getReal([j.vars["G"].valueReference]) == [0.1] and j.slave.getReal([j.vars["radius"].valueReference]) == [4.0]
+    j.time = t0
+    again = trajectory(j, 4, 0.05)
+    assert np.array_equal(again, first)
+    assert first[-1][0] > first[0][0] > 0
+    with pytest.raises(FMICallException):
+        j.slave.deSerializeFMUstate(b"not a state" + blob[11:])
+    assert any("not a state of this FMU" in m for m in j.errors())
+    i.close()
+    j.close()
+
+
+# ---- errors ------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "values, named",
+    [
+        (dict(nu=5.0), "`nu` = 5 is out of range: allowed (0, 0.75]"),
+        (dict(radius=-1.0), "`radius` = -1"),
+        (dict(mesh_level=9), "`mesh_level` = 9"),
+        (dict(Lz=0), "`Lx`, `Ly`, `Lz` = 24, 16, 0"),
+        (dict(Lx=2), "`Lx` (domain[0]) = 2"),
+        (dict(scene="couette"), "`scene` = \"couette\""),
+        (dict(shape="cube"), "`shape` = \"cube\""),
+        (dict(viscosity_ratio=100.0), "`viscosity_ratio` = 100"),
+    ],
+)
+def test_invalid_parameters_fail_at_exit_initialization(unzipdir, md, values, named):
+    i = Instance(unzipdir, md)
+    i.slave.setupExperiment(startTime=0.0)
+    i.slave.enterInitializationMode()
+    i.set(**dict(TINY, **values))
+    with pytest.raises(FMICallException) as e:
+        i.slave.exitInitializationMode()
+    assert e.value.status == 3  # fmi2Error
+    assert any(named in m and "fmi2ExitInitializationMode" in m for m in i.errors()), i.errors()
+    i.slave.freeInstance()
+    i.slave.freeLibrary()
+
+
+def test_invalid_input_and_blow_up_are_errors(unzipdir, md):
+    i = Instance(unzipdir, md)
+    i.init(**TINY)
+    with pytest.raises(FMICallException):
+        i.set(wall_velocity=1e6)
+    assert any("`wall_velocity` = 1000000" in m for m in i.errors()), i.errors()
+    assert i.get("wall_velocity") == [1.0]
+    i.close()
+    # A membrane 100x too stiff for the explicit coupling (K1 = 0.25) blows up; the step
+    # says why, fmi2Terminated turns true, and every later step is refused.
+    b = Instance(unzipdir, md)
+    b.init(**dict(TINY, G=0.001))
+    with pytest.raises(FMICallException) as e:
+        for _ in range(20):
+            b.step(0.05)
+    assert e.value.status == 3
+    assert any("blew up" in m and "step" in m for m in b.errors()), b.errors()
+    assert b.slave.getBooleanStatus(fmi2Terminated)
+    assert math.isfinite(b.slave.getRealStatus(fmi2LastSuccessfulTime))
+    assert all(math.isfinite(x) for x in b.get(*OUTPUTS)), "last good outputs, never NaN"
+    with pytest.raises(FMICallException):
+        b.slave.doStep(currentCommunicationPoint=b.time, communicationStepSize=0.05)
+    b.close()
+
+
+def test_wrong_guid_is_refused(unzipdir, md):
+    with pytest.raises(Exception, match="Failed to instantiate"):
+        Instance(unzipdir, md, guid="{00000000-0000-0000-0000-000000000000}")
+
+
+def test_trace_path_opens_a_trace_or_names_the_parameter(unzipdir, md, tmp_path):
+    """trace_path: the trace is opened at the end of initialization and closed at fmi2Terminate;
+    while tracing is not built in, initialization fails naming `trace_path`."""
+    path = tmp_path / "run.mcap"
+    i = Instance(unzipdir, md)
+    i.slave.setupExperiment(startTime=0.0)
+    i.slave.enterInitializationMode()
+    i.set(**dict(TINY, trace_path=str(path)))
+    try:
+        i.slave.exitInitializationMode()
+    except FMICallException:
+        assert any("`trace_path`" in m and str(path) in m for m in i.errors()), i.errors()
+        i.slave.freeInstance()
+    else:
+        i.step(0.05)
+        i.slave.terminate()
+        assert path.stat().st_size > 0
+        i.slave.freeInstance()
+    i.slave.freeLibrary()
+
+
+# ---- repeated loading ----------------------------------------------------------------------------
+
+
+def rss_kib():
+    for line in Path("/proc/self/status").read_text().splitlines():
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1])
+    raise AssertionError("no VmRSS")
+
+
+def threads():
+    return len(os.listdir("/proc/self/task"))
+
+
+def test_load_run_unload_50_times(unzipdir, md):
+    """fmpy-style use: load the library, run, free, dlclose; 50 times. No worker thread may
+    outlive its instance, dlclose must really unload the library (nothing of it is left
+    running or registered), and memory must not grow with the count."""
+    so = os.path.join(unzipdir, "binaries", "linux64", "capsule_lbm.so")
+    base_threads = threads()
+    rss = []
+    for k in range(50):
+        i = Instance(unzipdir, md, name=f"run{k}")
+        i.init(**TINY)
+        i.step(0.01)
+        assert i.get("max_velocity")[0] > 0
+        i.close()
+        assert threads() == base_threads, f"run {k}: worker threads outlived the instance"
+        assert so not in Path("/proc/self/maps").read_text(), f"run {k}: the library stayed loaded after dlclose"
+        rss.append(rss_kib())
+    growth = rss[-1] - rss[9]
+    # One instance of this scene holds 2.3 MiB of lattice fields alone (26*18*26 padded nodes
+    # x 24 doubles), so leaking one instance in 20 runs would add > 4 MiB over runs 10..50.
+    # Measured growth: under 0.1 MiB.
+    assert growth < 4 * 1024, f"RSS grew by {growth} KiB over runs 10..50: {rss}"
+
+
+# ---- a C host on the official headers ---------------------------------------------------------
+
+
+def test_c_host_drives_the_fmu(unzipdir, md, tmp_path):
+    gcc = shutil.which("gcc")
+    assert gcc, "gcc is needed (tests/run_all.sh installs it)"
+    headers = Path(fmpy.__file__).parent / "c-code"
+    assert (headers / "fmi2Functions.h").is_file()
+    exe = tmp_path / "fmu_host"
+    build = subprocess.run(
+        [gcc, "-std=c99", "-Wall", "-Wextra", "-Werror", "-I", str(headers), str(ROOT / "tests" / "c" / "fmu_host.c"), "-o", str(exe), "-ldl"],
+        capture_output=True,
+        text=True,
+    )
+    assert build.returncode == 0, build.stderr
+    so = Path(unzipdir) / "binaries" / "linux64" / "capsule_lbm.so"
+    refs = [f"{v.name}={v.valueReference}" for v in md.modelVariables]
+    run = subprocess.run([str(exe), str(so), md.guid, (Path(unzipdir) / "resources").as_uri(), *refs], capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr
+    assert "all checks passed" in run.stderr
+    rows = [[float(x) for x in line.split()] for line in run.stdout.splitlines()]
+    # The same run through fmpy gives the same numbers, to the last bit.
+    i = Instance(unzipdir, md)
+    i.init(**TINY)
+    ours = []
+    for _ in range(4):
+        i.step(0.05)
+        ours.append([i.time] + i.get("D_xz", "area", "volume"))
+    i.close()
+    assert len(rows) == 4
+    assert np.array_equal(np.array(rows)[:, 1:], np.array(ours)[:, 1:])
