@@ -71,6 +71,8 @@ def md(unzipdir):
 class Instance:
     """One FMU instance through fmpy's FMU2Slave, with the log messages collected."""
 
+    live = []  # instances not yet closed; a failed test's are freed by `free_leftovers`
+
     def __init__(self, unzipdir, md, name="capsule", logging=False, guid=None):
         self.vars = {v.name: v for v in md.modelVariables}
         self.messages = []
@@ -93,8 +95,13 @@ class Instance:
             modelIdentifier=md.coSimulation.modelIdentifier,
             instanceName=name,
         )
-        self.slave.instantiate(callbacks=self.callbacks, loggingOn=logging)
+        try:
+            self.slave.instantiate(callbacks=self.callbacks, loggingOn=logging)
+        except Exception:
+            self.slave.freeLibrary()
+            raise
         self.time = 0.0
+        Instance.live.append(self)
 
     def set(self, **values):
         for name, x in values.items():
@@ -122,10 +129,27 @@ class Instance:
     def errors(self):
         return [m for s, _, m in self.messages if s >= 3]
 
-    def close(self):
-        self.slave.terminate()
-        self.slave.freeInstance()
-        self.slave.freeLibrary()
+    def close(self, terminate=True):
+        if self not in Instance.live:
+            return
+        Instance.live.remove(self)
+        try:
+            if terminate:
+                self.slave.terminate()
+        finally:
+            self.slave.freeInstance()
+            self.slave.freeLibrary()
+
+
+@pytest.fixture(autouse=True)
+def free_leftovers():
+    """Frees the instances a failed test left open, so later tests see the library unloaded."""
+    yield
+    for inst in list(Instance.live):
+        try:
+            inst.close(terminate=False)
+        except Exception:
+            pass
 
 
 def trajectory(inst, n, h):
@@ -324,8 +348,7 @@ def test_invalid_parameters_fail_at_exit_initialization(unzipdir, md, values, na
         i.slave.exitInitializationMode()
     assert e.value.status == 3  # fmi2Error
     assert any(named in m and "fmi2ExitInitializationMode" in m for m in i.errors()), i.errors()
-    i.slave.freeInstance()
-    i.slave.freeLibrary()
+    i.close(terminate=False)
 
 
 def test_invalid_input_and_blow_up_are_errors(unzipdir, md):
@@ -370,13 +393,11 @@ def test_trace_path_opens_a_trace_or_names_the_parameter(unzipdir, md, tmp_path)
         i.slave.exitInitializationMode()
     except FMICallException:
         assert any("`trace_path`" in m and str(path) in m for m in i.errors()), i.errors()
-        i.slave.freeInstance()
+        i.close(terminate=False)
     else:
         i.step(0.05)
-        i.slave.terminate()
+        i.close()
         assert path.stat().st_size > 0
-        i.slave.freeInstance()
-    i.slave.freeLibrary()
 
 
 # ---- repeated loading ----------------------------------------------------------------------------
