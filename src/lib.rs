@@ -10,6 +10,7 @@ pub mod real;
 pub mod config;
 pub mod coupling;
 pub mod error;
+pub mod ffi;
 pub mod sim;
 pub mod watchdog;
 

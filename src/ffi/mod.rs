@@ -1,0 +1,555 @@
+/*!
+The C ABI: a thin unsafe shell over [`Simulation`] (issue 4). `include/capsule_lbm.h` is
+generated from this module by cbindgen (`cbindgen.toml`); `tests/ffi_header.rs` fails when
+the committed header is out of date and prints the command that regenerates it.
+
+Conventions (the header repeats them on [`CapsuleSim`] and [`CapsuleStatus`]):
+- names are `capsule_verb` / `capsule_get_noun`; `capsule_init` makes an instance,
+  `capsule_free` ends it;
+- every function but `capsule_abi_version`, `capsule_free`, `capsule_last_error` and
+  `capsule_status_str` returns an `int32_t` [`CapsuleStatus`];
+- out-parameters come last and are written only on success;
+- every body runs inside the panic boundary of [`boundary`]; a panic becomes
+  [`CapsuleStatus::Panic`] and makes the instance unusable;
+- strings in are NUL-terminated UTF-8 and borrowed for the call only; strings out are owned
+  by the library.
+
+Limits: an instance is not thread-safe (one thread at a time; it may move between threads);
+the ABI exposes scalars only: fields and meshes are for the Rust API or the trace.
+*/
+
+mod boundary;
+mod status;
+
+pub use status::CapsuleStatus;
+
+use crate::sim::Simulation;
+use boundary::{copy_message, need, opt_str, with_mut, with_ref, write_out};
+use status::Fail;
+use std::cell::{Cell, RefCell};
+use std::ffi::{CString, c_char};
+
+/// ABI version of this header: `major << 16 | minor`. The major number changes when an
+/// existing function, type or status number changes; the minor when functions are added.
+/// A host built against this header works with a library whose `capsule_abi_version()` has
+/// the same major number and a minor number at least this one's. 65536 is version 1.0.
+pub const CAPSULE_ABI_VERSION: u32 = 0x0001_0000;
+
+/// An opaque simulation instance (one capsule, or fluid only, in shear or pipe flow).
+///
+/// **Ownership.** `capsule_init` creates it; `capsule_free` destroys it (joining its worker
+/// threads and closing an open trace). Every other function borrows it for the duration of
+/// the call. Strings passed in are borrowed only during the call; strings returned (by
+/// `capsule_last_error`) are owned by the instance.
+///
+/// **Threading.** Instances are independent: any number may exist in one process and run
+/// concurrently on different threads. One instance must be used by one thread at a time
+/// (it may move between threads between calls); the library keeps no global state. Each
+/// instance owns a pool of worker threads (scene key `threads`, default: all cores), which
+/// it starts in `capsule_init` and joins in `capsule_free`, so no thread outlives it.
+///
+/// **Units.** Time is the scene time t* (t*Gamma in shear, t*u_mean/D in the pipe). Positions given
+/// to `capsule_sample_velocity` and velocities are in lattice units (dx = dt = 1); the
+/// centroid is a fraction of the domain; area and volume are ratios to their initial values.
+///
+/// **Errors.** A failed call returns a negative `CapsuleStatus` and keeps its message,
+/// readable with `capsule_last_error` until the next call on the same instance. Out
+/// parameters are written only on success. A blown-up instance refuses every further step
+/// with `CAPSULE_STATUS_UNSTABLE` (getters still return the last good values, never NaN)
+/// until it is freed.
+pub struct CapsuleSim {
+    sim: Simulation,
+    /// Message of the last failed call ("" before any failure).
+    last_error: RefCell<CString>,
+    /// Set when a step blew up: steps are refused until freed.
+    blown_up: Cell<bool>,
+    /// The message of a call that panicked: the state may be half-updated, so every later
+    /// call is refused.
+    poisoned: RefCell<Option<String>>,
+}
+
+impl CapsuleSim {
+    /// Wraps `sim` as a C instance.
+    pub fn new(sim: Simulation) -> Self {
+        let blown_up = Cell::new(sim.fault().is_some());
+        CapsuleSim { sim, last_error: RefCell::new(CString::default()), blown_up, poisoned: RefCell::new(None) }
+    }
+
+    /// The simulation (for Rust code that shares an instance with C code).
+    pub fn simulation(&self) -> &Simulation {
+        &self.sim
+    }
+
+    /// The simulation, mutably (for Rust code that shares an instance with C code).
+    pub fn simulation_mut(&mut self) -> &mut Simulation {
+        &mut self.sim
+    }
+
+    /// Whether a step blew up (steps are then refused until the instance is freed).
+    pub fn is_blown_up(&self) -> bool {
+        self.blown_up.get()
+    }
+
+    /// Whether a call panicked (every call is then refused).
+    pub fn is_poisoned(&self) -> bool {
+        self.poisoned.borrow().is_some()
+    }
+
+    fn refuse_if_poisoned(&self) -> Result<(), Fail> {
+        if let Some(first) = self.poisoned.borrow().as_deref() {
+            return Err(Fail::new(
+                CapsuleStatus::Panic,
+                format!("the instance is unusable since an earlier call panicked; free it ({first})"),
+            ));
+        }
+        Ok(())
+    }
+
+    fn refuse_if_blown_up(&self) -> Result<(), Fail> {
+        if self.blown_up.get() {
+            let why = self.sim.fault().map_or_else(|| "unknown reason".to_string(), |e| e.message().to_string());
+            return Err(Fail::new(
+                CapsuleStatus::Unstable,
+                format!("the run blew up and refuses further steps until the instance is freed ({why})"),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Stores the message of a failure and turns the outcome into a status.
+    fn finish(&self, name: &str, r: Result<(), Fail>) -> i32 {
+        match r {
+            Ok(()) => CapsuleStatus::Ok as i32,
+            Err(f) => {
+                let message = format!("{name}: {}", f.message);
+                if f.panicked {
+                    self.poisoned.borrow_mut().get_or_insert_with(|| message.clone());
+                }
+                self.set_error(&message);
+                f.status as i32
+            }
+        }
+    }
+
+    fn set_error(&self, message: &str) {
+        *self.last_error.borrow_mut() = c_string_lossy(message);
+    }
+
+    /// Updates the blown-up flag after a call that may have stepped or loaded a state.
+    fn note_fault(&self) {
+        if self.sim.fault().is_some() {
+            self.blown_up.set(true);
+        }
+    }
+}
+
+/// `message` as a C string, with any NUL byte shown as `\0`.
+fn c_string_lossy(message: &str) -> CString {
+    CString::new(message.replace('\0', "\\0")).unwrap_or_default()
+}
+
+/// The ABI version of the library, `major << 16 | minor` (see `CAPSULE_ABI_VERSION`).
+/// Never fails; callable before anything else.
+#[unsafe(no_mangle)]
+pub extern "C" fn capsule_abi_version() -> u32 {
+    CAPSULE_ABI_VERSION
+}
+
+/// A short static description of status code `status` ("unknown status" for a number that
+/// is not a `CapsuleStatus`). The string is static: never free it.
+#[unsafe(no_mangle)]
+pub extern "C" fn capsule_status_str(status: i32) -> *const c_char {
+    CapsuleStatus::from_code(status).map_or(c"unknown status", |s| s.description()).as_ptr()
+}
+
+/// Creates an instance of the scene `scene_json` and stores it in `*out`.
+///
+/// `scene_json` is the scene as a JSON object (keys as in the CLI's scene files: `scene`,
+/// `domain`, `Re`, `nu`, `G`, `radius`, `mesh_level`, `threads`, ...); NULL or "" selects
+/// the embedded default scene. It is read during the call only. Building includes the
+/// scene's `equilibration_steps`, so this call may take a while; t* starts at 0 with the
+/// nominal drive on.
+///
+/// On success `*out` holds a new instance, owned by the caller, to be released with
+/// `capsule_free`, and `err` is untouched. On failure `*out` is set to NULL (when `out` is
+/// not NULL) and the message, naming the parameter, its value and range, is copied into
+/// `err` (at most `err_len` bytes, truncated at a UTF-8 character boundary and always
+/// NUL-terminated when `err_len > 0`; `err` may be NULL to skip it). 512 bytes is enough
+/// for every message in practice.
+///
+/// Statuses: `CAPSULE_STATUS_NULL_ARGUMENT` (`out` is NULL), `CAPSULE_STATUS_INVALID_ARGUMENT`
+/// (malformed JSON, unknown key, value out of range, not UTF-8), `CAPSULE_STATUS_PANIC`
+/// (including failure to start the worker threads).
+///
+/// # Safety
+/// `scene_json` is NULL or a NUL-terminated string; `out` is NULL or writable; `err` is
+/// NULL or points to `err_len` writable bytes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn capsule_init(scene_json: *const c_char, out: *mut *mut CapsuleSim, err: *mut c_char, err_len: usize) -> i32 {
+    let r = boundary::catch(|| {
+        need(out, "out")?;
+        // SAFETY: the caller's contract.
+        let json = unsafe { opt_str(scene_json, "scene_json") }?;
+        let sim = Simulation::from_json(json)?;
+        Ok(Box::new(CapsuleSim::new(sim)))
+    });
+    match r {
+        Ok(b) => {
+            // SAFETY: checked non-NULL above.
+            unsafe { out.write(Box::into_raw(b)) };
+            CapsuleStatus::Ok as i32
+        }
+        Err(f) => {
+            if !out.is_null() {
+                // SAFETY: the caller's contract.
+                unsafe { out.write(std::ptr::null_mut()) };
+            }
+            copy_message(&format!("capsule_init: {}", f.message), err, err_len);
+            f.status as i32
+        }
+    }
+}
+
+/// Destroys an instance made by `capsule_init`: closes its trace (if open), joins its
+/// worker threads and frees its memory, including the string of `capsule_last_error`.
+/// NULL is a no-op. The pointer must not be used afterwards.
+///
+/// # Safety
+/// `sim` is NULL or a pointer from `capsule_init` not yet freed.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn capsule_free(sim: *mut CapsuleSim) {
+    if sim.is_null() {
+        return;
+    }
+    // A panic while dropping cannot be reported; it is contained (and the rest leaked).
+    let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        // SAFETY: the caller's contract: the pointer came from Box::into_raw in capsule_init.
+        drop(unsafe { Box::from_raw(sim) });
+    }));
+}
+
+/// Sets the wall speed, as a ratio of the scene's nominal u_w (1 = nominal, 0 = off,
+/// < 0 reversed). Takes effect from the next lattice step; no effect outside the shear scene.
+/// Statuses: `CAPSULE_STATUS_INVALID_ARGUMENT` for NaN, infinity or a speed above the
+/// scheme's stable limit (the message gives the allowed range).
+///
+/// # Safety
+/// `sim` is NULL or a live instance used by this thread only.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn capsule_set_wall_velocity(sim: *mut CapsuleSim, ratio: f64) -> i32 {
+    with_mut("capsule_set_wall_velocity", sim, |h| Ok(h.sim.set_wall_velocity(ratio)?))
+}
+
+/// Sets the pressure drop, as a ratio of the scene's nominal pressure drop (1 = nominal, 0 = off,
+/// < 0 reversed). Takes effect from the next lattice step; no effect in the shear scene.
+/// Statuses: `CAPSULE_STATUS_INVALID_ARGUMENT` for NaN, infinity or a drive above the
+/// stable limit.
+///
+/// # Safety
+/// `sim` is NULL or a live instance used by this thread only.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn capsule_set_pressure_drop(sim: *mut CapsuleSim, ratio: f64) -> i32 {
+    with_mut("capsule_set_pressure_drop", sim, |h| Ok(h.sim.set_pressure_drop(ratio)?))
+}
+
+/// Advances the scene time by `dt` (t*, >= 0). The solver runs whole lattice steps up to the
+/// new time and carries the remainder, so repeated calls never drift (`dt` smaller than one
+/// lattice step may run no step). Blocks until done, using the instance's worker threads.
+///
+/// Statuses: `CAPSULE_STATUS_INVALID_ARGUMENT` (NaN, infinite or negative `dt`),
+/// `CAPSULE_STATUS_UNSTABLE` (the run blew up now or earlier: the message gives the step,
+/// the place and the likely cause; the instance refuses further steps until freed),
+/// `CAPSULE_STATUS_IO` (an open trace could not be written; the simulation itself advanced).
+///
+/// # Safety
+/// `sim` is NULL or a live instance used by this thread only.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn capsule_do_step(sim: *mut CapsuleSim, dt: f64) -> i32 {
+    with_mut("capsule_do_step", sim, |h| {
+        h.refuse_if_blown_up()?;
+        let r = h.sim.advance(dt);
+        h.note_fault();
+        Ok(r?)
+    })
+}
+
+/// Runs `n` lattice steps (t* advances by `n / steps_per_time`, see
+/// `capsule_get_steps_per_time`). Statuses as `capsule_do_step`.
+///
+/// # Safety
+/// `sim` is NULL or a live instance used by this thread only.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn capsule_run_steps(sim: *mut CapsuleSim, n: u64) -> i32 {
+    with_mut("capsule_run_steps", sim, |h| {
+        h.refuse_if_blown_up()?;
+        let r = h.sim.run_steps(n);
+        h.note_fault();
+        Ok(r?)
+    })
+}
+
+/// Writes one observable of `sim` to `out`.
+fn get<T>(name: &str, sim: *const CapsuleSim, out: *mut T, arg: &str, f: impl FnOnce(&Simulation) -> T) -> i32 {
+    with_ref(name, sim, |h| write_out(out, arg, f(&h.sim)))
+}
+
+/// The scene time t* reached so far (0 when the drive starts, after equilibration).
+///
+/// # Safety
+/// `sim` is NULL or a live instance; `t` is NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn capsule_get_time(sim: *const CapsuleSim, t: *mut f64) -> i32 {
+    get("capsule_get_time", sim, t, "t", |s| s.observables().time)
+}
+
+/// Lattice steps run since the drive started.
+///
+/// # Safety
+/// `sim` is NULL or a live instance; `steps` is NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn capsule_get_steps(sim: *const CapsuleSim, steps: *mut u64) -> i32 {
+    get("capsule_get_steps", sim, steps, "steps", |s| s.observables().steps)
+}
+
+/// Lattice steps per unit of scene time t* (1/Gamma in shear, D/u_mean in the pipe).
+///
+/// # Safety
+/// `sim` is NULL or a live instance; `steps_per_time` is NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn capsule_get_steps_per_time(sim: *const CapsuleSim, steps_per_time: *mut f64) -> i32 {
+    get("capsule_get_steps_per_time", sim, steps_per_time, "steps_per_time", |s| s.scene().steps_per_time)
+}
+
+/// The Taylor deformation parameter D_xz = (L - B)/(L + B) in the x-z plane
+/// (dimensionless; 0 for a sphere and without a body).
+///
+/// # Safety
+/// `sim` is NULL or a live instance; `d` is NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn capsule_get_dxz(sim: *const CapsuleSim, d: *mut f64) -> i32 {
+    get("capsule_get_dxz", sim, d, "d", |s| s.observables().d_xz)
+}
+
+/// Inclination of the capsule's major axis to the x axis in the x-z plane, in radians.
+///
+/// # Safety
+/// `sim` is NULL or a live instance; `theta` is NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn capsule_get_inclination(sim: *const CapsuleSim, theta: *mut f64) -> i32 {
+    get("capsule_get_inclination", sim, theta, "theta", |s| s.observables().inclination)
+}
+
+/// The capsule's centroid as fractions of the domain, `xyz = {x/Lx, y/Ly, z/Lz}` (unwrapped
+/// on periodic axes, so a capsule carried down the pipe goes past 1; 0.5 without a body).
+///
+/// # Safety
+/// `sim` is NULL or a live instance; `xyz` is NULL or points to 3 writable doubles.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn capsule_get_centroid(sim: *const CapsuleSim, xyz: *mut f64) -> i32 {
+    get("capsule_get_centroid", sim, xyz.cast::<[f64; 3]>(), "xyz", |s| s.observables().centroid)
+}
+
+/// Membrane area over its initial area, A/A0 (1 without a body).
+///
+/// # Safety
+/// `sim` is NULL or a live instance; `a` is NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn capsule_get_area(sim: *const CapsuleSim, a: *mut f64) -> i32 {
+    get("capsule_get_area", sim, a, "a", |s| s.observables().area)
+}
+
+/// Enclosed volume over its initial volume, V/V0 (1 without a body).
+///
+/// # Safety
+/// `sim` is NULL or a live instance; `v` is NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn capsule_get_volume(sim: *const CapsuleSim, v: *mut f64) -> i32 {
+    get("capsule_get_volume", sim, v, "v", |s| s.observables().volume)
+}
+
+/// Largest fluid speed |u| over the lattice at the last step, in lattice units (dx/dt).
+///
+/// # Safety
+/// `sim` is NULL or a live instance; `u` is NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn capsule_get_max_velocity(sim: *const CapsuleSim, u: *mut f64) -> i32 {
+    get("capsule_get_max_velocity", sim, u, "u", |s| s.observables().max_velocity)
+}
+
+/// Fluid velocity `u[3]` at point `xyz[3]` by trilinear interpolation, in lattice units.
+/// `xyz` is in lattice coordinates (node spacing 1, walls at 0 and L on walled axes);
+/// periodic axes wrap any finite coordinate. Statuses: `CAPSULE_STATUS_INVALID_ARGUMENT`
+/// for a non-finite coordinate or one outside the walls.
+///
+/// # Safety
+/// `sim` is NULL or a live instance; `xyz` is NULL or points to 3 doubles; `u` is NULL or
+/// points to 3 writable doubles.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn capsule_sample_velocity(sim: *const CapsuleSim, xyz: *const f64, u: *mut f64) -> i32 {
+    with_ref("capsule_sample_velocity", sim, |h| {
+        need(xyz, "xyz")?;
+        need(u, "u")?;
+        // SAFETY: non-NULL; the caller's contract gives 3 doubles.
+        let p = unsafe { xyz.cast::<[f64; 3]>().read() };
+        let v = h.sim.sample_velocity(p)?;
+        write_out(u.cast::<[f64; 3]>(), "u", v)
+    })
+}
+
+/// The message of the last failed call on `sim` ("" if none failed yet), naming the
+/// function, the parameter, its value and the allowed range, or the step and cause of a
+/// blow-up. Successful calls leave it as it was. The string is owned by the instance: it
+/// stays valid until the next call on `sim` (other than this one) or `capsule_free`; copy
+/// it to keep it. For NULL `sim` a static string saying so is returned. Never NULL.
+///
+/// # Safety
+/// `sim` is NULL or a live instance.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn capsule_last_error(sim: *const CapsuleSim) -> *const c_char {
+    // SAFETY: the caller's contract.
+    match unsafe { sim.as_ref() } {
+        None => c"capsule_last_error: `sim` is NULL".as_ptr(),
+        // The pointer stays valid after the borrow ends: the CString is replaced only by a
+        // later failing call, which the contract above rules out while it is used.
+        Some(h) => h.last_error.try_borrow().map_or(c"capsule_last_error: busy".as_ptr(), |s| s.as_ptr()),
+    }
+}
+
+/// Size in bytes of the instance's full state as `capsule_state_save` writes it now. The size
+/// changes as the run goes on; ask again right before saving.
+///
+/// # Safety
+/// `sim` is NULL or a live instance; `size` is NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn capsule_state_size(sim: *const CapsuleSim, size: *mut usize) -> i32 {
+    with_ref("capsule_state_size", sim, |h| {
+        need(size, "size")?;
+        write_out(size, "size", h.sim.snapshot().len())
+    })
+}
+
+/// Saves the full solver state (fluid, membrane, inputs, clock; versioned bytes without
+/// pointers) into `buf` of `len` bytes and its size in `*written`, for checkpoints and
+/// roll-back. The bytes can be given to `capsule_state_load` of any instance of the same
+/// scene, in this or another process, and continue the run bit for bit.
+/// Statuses: `CAPSULE_STATUS_INVALID_ARGUMENT` when `len` is smaller than the state (the
+/// message gives the size needed; nothing is written).
+///
+/// # Safety
+/// `sim` is NULL or a live instance; `buf` is NULL or points to `len` writable bytes;
+/// `written` is NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn capsule_state_save(sim: *const CapsuleSim, buf: *mut u8, len: usize, written: *mut usize) -> i32 {
+    with_ref("capsule_state_save", sim, |h| {
+        need(buf, "buf")?;
+        need(written, "written")?;
+        let bytes = h.sim.snapshot();
+        if bytes.len() > len {
+            return Err(Fail::invalid(format!("`len` = {len} is too small: the state needs {} bytes", bytes.len())));
+        }
+        // SAFETY: non-NULL and `len` >= bytes.len() writable bytes by the contract.
+        unsafe { std::ptr::copy_nonoverlapping(bytes.as_ptr(), buf, bytes.len()) };
+        write_out(written, "written", bytes.len())
+    })
+}
+
+/// Replaces the instance's state with `len` bytes from `capsule_state_save` of an instance of
+/// the same scene. The inputs, time and observables are those of the saved state.
+/// Statuses: `CAPSULE_STATUS_INVALID_ARGUMENT` (not a state, another version, another
+/// scene; the instance is unchanged), `CAPSULE_STATUS_WRONG_STATE` (the instance has blown
+/// up: load the state into a fresh instance instead). Loading a state saved after a blow-up
+/// makes this instance blown up too.
+///
+/// # Safety
+/// `sim` is NULL or a live instance used by this thread only; `buf` is NULL or points to
+/// `len` readable bytes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn capsule_state_load(sim: *mut CapsuleSim, buf: *const u8, len: usize) -> i32 {
+    with_mut("capsule_state_load", sim, |h| {
+        need(buf, "buf")?;
+        if h.blown_up.get() {
+            return Err(Fail::new(
+                CapsuleStatus::WrongState,
+                "the instance has blown up and stays so until freed; load the state into a fresh instance",
+            ));
+        }
+        // SAFETY: non-NULL with `len` readable bytes by the contract.
+        let bytes = unsafe { std::slice::from_raw_parts(buf, len) };
+        let r = h.sim.restore_into(bytes);
+        h.note_fault();
+        Ok(r?)
+    })
+}
+
+/// Starts recording the run to the MCAP file at `path` (UTF-8, created or truncated), with
+/// trace options `options_json` (NULL or "" for the defaults; keys `mesh_interval`,
+/// `slice_interval` in t*, `flush_interval_s` in seconds). Both strings are read during the
+/// call only. Statuses: `CAPSULE_STATUS_INVALID_ARGUMENT` (empty path, not UTF-8, bad
+/// options), `CAPSULE_STATUS_IO` (the file cannot be written, or tracing is not built in).
+///
+/// # Safety
+/// `sim` is NULL or a live instance used by this thread only; `path` is NULL or a
+/// NUL-terminated string; `options_json` is NULL or a NUL-terminated string.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn capsule_trace_open(sim: *mut CapsuleSim, path: *const c_char, options_json: *const c_char) -> i32 {
+    with_mut("capsule_trace_open", sim, |h| {
+        // SAFETY: the caller's contract.
+        let path = unsafe { opt_str(path, "path") }?.ok_or_else(|| Fail::null("path"))?;
+        if path.is_empty() {
+            return Err(Fail::invalid("`path` is empty"));
+        }
+        // SAFETY: the caller's contract.
+        let options = unsafe { opt_str(options_json, "options_json") }?;
+        let options = crate::trace::TraceOptions::from_json(options)?;
+        Ok(crate::trace::open(&mut h.sim, std::path::Path::new(path), &options)?)
+    })
+}
+
+/// Stops recording and closes the trace file, flushing it (a no-op when none is open).
+/// Statuses: `CAPSULE_STATUS_IO` when the final write fails.
+///
+/// # Safety
+/// `sim` is NULL or a live instance used by this thread only.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn capsule_trace_close(sim: *mut CapsuleSim) -> i32 {
+    with_mut("capsule_trace_close", sim, |h| Ok(crate::trace::close(&mut h.sim)?))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const FLUID: &str = r#"{"scene":"shear","shape":"none","domain":[8,4,8],"wall_velocity":0.01,"nu":0.1,"threads":1}"#;
+
+    fn make() -> Box<CapsuleSim> {
+        Box::new(CapsuleSim::new(Simulation::from_json(Some(FLUID)).unwrap()))
+    }
+
+    fn last_error(h: &CapsuleSim) -> String {
+        unsafe { std::ffi::CStr::from_ptr(capsule_last_error(h)) }.to_str().unwrap().to_string()
+    }
+
+    #[test]
+    fn panic_in_a_body_poisons_the_instance() {
+        let mut h = make();
+        let s = with_mut("capsule_test", &mut *h, |_| panic!("deliberate"));
+        assert_eq!(s, CapsuleStatus::Panic as i32);
+        assert!(h.is_poisoned());
+        let msg = last_error(&h);
+        assert!(msg.starts_with("capsule_test: internal error (panic): deliberate"), "{msg}");
+        let mut t = -1.0;
+        assert_eq!(unsafe { capsule_get_time(&*h, &mut t) }, CapsuleStatus::Panic as i32);
+        assert_eq!(t, -1.0, "out-param written on failure");
+        let msg = last_error(&h);
+        assert!(msg.contains("unusable") && msg.contains("deliberate"), "{msg}");
+        unsafe { capsule_free(Box::into_raw(h)) };
+    }
+
+    #[test]
+    fn panic_in_a_const_body_poisons_too() {
+        let h = make();
+        let s = with_ref("capsule_test", &*h, |_| panic!("const {}", "boom"));
+        assert_eq!(s, CapsuleStatus::Panic as i32);
+        assert!(h.is_poisoned() && last_error(&h).contains("const boom"));
+    }
+}
