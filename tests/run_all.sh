@@ -19,3 +19,6 @@ echo "== Python test venv (.venv)"
 
 echo "== Rust tests (release)"
 cargo test --release --workspace
+
+echo "== C ABI hosts: gcc/g++ against include/capsule_lbm.h, shared and static, valgrind"
+PYTHON=.venv/bin/python bash tests/c/run.sh
