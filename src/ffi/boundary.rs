@@ -30,19 +30,26 @@ pub(crate) fn catch<T>(f: impl FnOnce() -> Result<T, Fail>) -> Result<T, Fail> {
         Ok(r) => r,
         Err(payload) => Err(Fail {
             panicked: true,
-            ..Fail::new(CapsuleStatus::Panic, format!("internal error (panic): {}", panic_message(&*payload)))
+            ..Fail::new(
+                CapsuleStatus::Panic,
+                format!("internal error (panic): {}", panic_message(&*payload)),
+            )
         }),
     }
 }
 
-/// Runs `f` on the instance behind `sim` with shared access; stores the message of a
-/// failure on the instance, prefixed with `name`.
-pub(crate) fn with_ref(name: &str, sim: *const CapsuleSim, f: impl FnOnce(&CapsuleSim) -> Result<(), Fail>) -> i32 {
+/// Runs `f` on the instance `sim` (NULL gives `None`) with shared access; stores the message
+/// of a failure on the instance, prefixed with `name`.
+pub(crate) fn with_ref(
+    name: &str,
+    sim: Option<&CapsuleSim>,
+    f: impl FnOnce(&CapsuleSim) -> Result<(), Fail>,
+) -> i32 {
     // A panic outside `f` (there should be none) still must not unwind into the host.
     catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: the caller passes NULL or a pointer from `capsule_init` not yet freed,
-        // used by one thread at a time (the header's contract).
-        let Some(h) = (unsafe { sim.as_ref() }) else { return CapsuleStatus::NullArgument as i32 };
+        let Some(h) = sim else {
+            return CapsuleStatus::NullArgument as i32;
+        };
         let r = match h.refuse_if_poisoned() {
             Err(e) => Err(e),
             Ok(()) => catch(|| f(h)),
@@ -52,11 +59,16 @@ pub(crate) fn with_ref(name: &str, sim: *const CapsuleSim, f: impl FnOnce(&Capsu
     .unwrap_or(CapsuleStatus::Panic as i32)
 }
 
-/// Runs `f` on the instance behind `sim` with exclusive access; as [`with_ref`].
-pub(crate) fn with_mut(name: &str, sim: *mut CapsuleSim, f: impl FnOnce(&mut CapsuleSim) -> Result<(), Fail>) -> i32 {
+/// Runs `f` on the instance `sim` with exclusive access; as [`with_ref`].
+pub(crate) fn with_mut(
+    name: &str,
+    sim: Option<&mut CapsuleSim>,
+    f: impl FnOnce(&mut CapsuleSim) -> Result<(), Fail>,
+) -> i32 {
     catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: as in `with_ref`; exclusive because one thread at a time uses it.
-        let Some(h) = (unsafe { sim.as_mut() }) else { return CapsuleStatus::NullArgument as i32 };
+        let Some(h) = sim else {
+            return CapsuleStatus::NullArgument as i32;
+        };
         let r = match h.refuse_if_poisoned() {
             Err(e) => Err(e),
             Ok(()) => catch(|| f(&mut *h)),
@@ -66,19 +78,20 @@ pub(crate) fn with_mut(name: &str, sim: *mut CapsuleSim, f: impl FnOnce(&mut Cap
     .unwrap_or(CapsuleStatus::Panic as i32)
 }
 
-/// Writes `value` through out-pointer `p` named `arg` (after every other check passed).
-pub(crate) fn write_out<T>(p: *mut T, arg: &str, value: T) -> Result<(), Fail> {
-    if p.is_null() {
-        return Err(Fail::null(arg));
-    }
-    // SAFETY: non-NULL, and the header requires it to point to writable memory for a `T`.
-    unsafe { p.write(value) };
+/// Writes `value` to out-parameter `out` named `arg` (NULL gives `None`: a NULL-argument
+/// failure). Call it last, after every other check, so that failures write nothing.
+pub(crate) fn put<T>(out: Option<&mut T>, arg: &str, value: T) -> Result<(), Fail> {
+    *out.ok_or_else(|| Fail::null(arg))? = value;
     Ok(())
 }
 
 /// Fails unless out-pointer `p` named `arg` is non-NULL (checked before any work is done).
 pub(crate) fn need<T>(p: *const T, arg: &str) -> Result<(), Fail> {
-    if p.is_null() { Err(Fail::null(arg)) } else { Ok(()) }
+    if p.is_null() {
+        Err(Fail::null(arg))
+    } else {
+        Ok(())
+    }
 }
 
 /// The string behind `p` (`None` for NULL); not UTF-8 is an invalid argument.
@@ -92,7 +105,10 @@ pub(crate) unsafe fn opt_str<'a>(p: *const c_char, arg: &str) -> Result<Option<&
     // SAFETY: the caller's contract.
     let c = unsafe { CStr::from_ptr(p) };
     c.to_str().map(Some).map_err(|e| {
-        Fail::invalid(format!("`{arg}` is not valid UTF-8 (invalid byte at offset {})", e.valid_up_to()))
+        Fail::invalid(format!(
+            "`{arg}` is not valid UTF-8 (invalid byte at offset {})",
+            e.valid_up_to()
+        ))
     })
 }
 
@@ -145,6 +161,12 @@ mod tests {
         let r = unsafe { opt_str(bytes.as_ptr().cast(), "scene_json") };
         let f = r.unwrap_err();
         assert_eq!(f.status, CapsuleStatus::InvalidArgument);
-        assert!(f.message.contains("scene_json") && f.message.contains("UTF-8") && f.message.contains("10"), "{}", f.message);
+        assert!(
+            f.message.contains("scene_json")
+                && f.message.contains("UTF-8")
+                && f.message.contains("10"),
+            "{}",
+            f.message
+        );
     }
 }

@@ -24,7 +24,7 @@ mod status;
 pub use status::CapsuleStatus;
 
 use crate::sim::Simulation;
-use boundary::{copy_message, need, opt_str, with_mut, with_ref, write_out};
+use boundary::{copy_message, need, opt_str, put, with_mut, with_ref};
 use status::Fail;
 use std::cell::{Cell, RefCell};
 use std::ffi::{CString, c_char};
@@ -72,7 +72,12 @@ impl CapsuleSim {
     /// Wraps `sim` as a C instance.
     pub fn new(sim: Simulation) -> Self {
         let blown_up = Cell::new(sim.fault().is_some());
-        CapsuleSim { sim, last_error: RefCell::new(CString::default()), blown_up, poisoned: RefCell::new(None) }
+        CapsuleSim {
+            sim,
+            last_error: RefCell::new(CString::default()),
+            blown_up,
+            poisoned: RefCell::new(None),
+        }
     }
 
     /// The simulation (for Rust code that shares an instance with C code).
@@ -99,7 +104,9 @@ impl CapsuleSim {
         if let Some(first) = self.poisoned.borrow().as_deref() {
             return Err(Fail::new(
                 CapsuleStatus::Panic,
-                format!("the instance is unusable since an earlier call panicked; free it ({first})"),
+                format!(
+                    "the instance is unusable since an earlier call panicked; free it ({first})"
+                ),
             ));
         }
         Ok(())
@@ -107,10 +114,15 @@ impl CapsuleSim {
 
     fn refuse_if_blown_up(&self) -> Result<(), Fail> {
         if self.blown_up.get() {
-            let why = self.sim.fault().map_or_else(|| "unknown reason".to_string(), |e| e.message().to_string());
+            let why = self
+                .sim
+                .fault()
+                .map_or_else(|| "unknown reason".to_string(), |e| e.message().to_string());
             return Err(Fail::new(
                 CapsuleStatus::Unstable,
-                format!("the run blew up and refuses further steps until the instance is freed ({why})"),
+                format!(
+                    "the run blew up and refuses further steps until the instance is freed ({why})"
+                ),
             ));
         }
         Ok(())
@@ -123,7 +135,9 @@ impl CapsuleSim {
             Err(f) => {
                 let message = format!("{name}: {}", f.message);
                 if f.panicked {
-                    self.poisoned.borrow_mut().get_or_insert_with(|| message.clone());
+                    self.poisoned
+                        .borrow_mut()
+                        .get_or_insert_with(|| message.clone());
                 }
                 self.set_error(&message);
                 f.status as i32
@@ -159,7 +173,9 @@ pub extern "C" fn capsule_abi_version() -> u32 {
 /// is not a `CapsuleStatus`). The string is static: never free it.
 #[unsafe(no_mangle)]
 pub extern "C" fn capsule_status_str(status: i32) -> *const c_char {
-    CapsuleStatus::from_code(status).map_or(c"unknown status", |s| s.description()).as_ptr()
+    CapsuleStatus::from_code(status)
+        .map_or(c"unknown status", |s| s.description())
+        .as_ptr()
 }
 
 /// Creates an instance of the scene `scene_json` and stores it in `*out`.
@@ -185,7 +201,12 @@ pub extern "C" fn capsule_status_str(status: i32) -> *const c_char {
 /// `scene_json` is NULL or a NUL-terminated string; `out` is NULL or writable; `err` is
 /// NULL or points to `err_len` writable bytes.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn capsule_init(scene_json: *const c_char, out: *mut *mut CapsuleSim, err: *mut c_char, err_len: usize) -> i32 {
+pub unsafe extern "C" fn capsule_init(
+    scene_json: *const c_char,
+    out: *mut *mut CapsuleSim,
+    err: *mut c_char,
+    err_len: usize,
+) -> i32 {
     let r = boundary::catch(|| {
         need(out, "out")?;
         // SAFETY: the caller's contract.
@@ -237,7 +258,10 @@ pub unsafe extern "C" fn capsule_free(sim: *mut CapsuleSim) {
 /// `sim` is NULL or a live instance used by this thread only.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn capsule_set_wall_velocity(sim: *mut CapsuleSim, ratio: f64) -> i32 {
-    with_mut("capsule_set_wall_velocity", sim, |h| Ok(h.sim.set_wall_velocity(ratio)?))
+    // SAFETY: `sim` is NULL or a live instance used by this thread only (the contract).
+    with_mut("capsule_set_wall_velocity", unsafe { sim.as_mut() }, |h| {
+        Ok(h.sim.set_wall_velocity(ratio)?)
+    })
 }
 
 /// Sets the pressure drop, as a ratio of the scene's nominal pressure drop (1 = nominal, 0 = off,
@@ -249,7 +273,10 @@ pub unsafe extern "C" fn capsule_set_wall_velocity(sim: *mut CapsuleSim, ratio: 
 /// `sim` is NULL or a live instance used by this thread only.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn capsule_set_pressure_drop(sim: *mut CapsuleSim, ratio: f64) -> i32 {
-    with_mut("capsule_set_pressure_drop", sim, |h| Ok(h.sim.set_pressure_drop(ratio)?))
+    // SAFETY: `sim` is NULL or a live instance used by this thread only (the contract).
+    with_mut("capsule_set_pressure_drop", unsafe { sim.as_mut() }, |h| {
+        Ok(h.sim.set_pressure_drop(ratio)?)
+    })
 }
 
 /// Advances the scene time by `dt` (t*, >= 0). The solver runs whole lattice steps up to the
@@ -265,7 +292,8 @@ pub unsafe extern "C" fn capsule_set_pressure_drop(sim: *mut CapsuleSim, ratio: 
 /// `sim` is NULL or a live instance used by this thread only.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn capsule_do_step(sim: *mut CapsuleSim, dt: f64) -> i32 {
-    with_mut("capsule_do_step", sim, |h| {
+    // SAFETY: `sim` is NULL or a live instance used by this thread only (the contract).
+    with_mut("capsule_do_step", unsafe { sim.as_mut() }, |h| {
         h.refuse_if_blown_up()?;
         let r = h.sim.advance(dt);
         h.note_fault();
@@ -280,7 +308,8 @@ pub unsafe extern "C" fn capsule_do_step(sim: *mut CapsuleSim, dt: f64) -> i32 {
 /// `sim` is NULL or a live instance used by this thread only.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn capsule_run_steps(sim: *mut CapsuleSim, n: u64) -> i32 {
-    with_mut("capsule_run_steps", sim, |h| {
+    // SAFETY: `sim` is NULL or a live instance used by this thread only (the contract).
+    with_mut("capsule_run_steps", unsafe { sim.as_mut() }, |h| {
         h.refuse_if_blown_up()?;
         let r = h.sim.run_steps(n);
         h.note_fault();
@@ -289,8 +318,14 @@ pub unsafe extern "C" fn capsule_run_steps(sim: *mut CapsuleSim, n: u64) -> i32 
 }
 
 /// Writes one observable of `sim` to `out`.
-fn get<T>(name: &str, sim: *const CapsuleSim, out: *mut T, arg: &str, f: impl FnOnce(&Simulation) -> T) -> i32 {
-    with_ref(name, sim, |h| write_out(out, arg, f(&h.sim)))
+fn get<T>(
+    name: &str,
+    sim: Option<&CapsuleSim>,
+    out: Option<&mut T>,
+    arg: &str,
+    f: impl FnOnce(&Simulation) -> T,
+) -> i32 {
+    with_ref(name, sim, |h| put(out, arg, f(&h.sim)))
 }
 
 /// The scene time t* reached so far (0 when the drive starts, after equilibration).
@@ -299,7 +334,14 @@ fn get<T>(name: &str, sim: *const CapsuleSim, out: *mut T, arg: &str, f: impl Fn
 /// `sim` is NULL or a live instance; `t` is NULL or writable.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn capsule_get_time(sim: *const CapsuleSim, t: *mut f64) -> i32 {
-    get("capsule_get_time", sim, t, "t", |s| s.observables().time)
+    // SAFETY: `sim` is NULL or a live instance, the out-pointer NULL or writable (the contract).
+    get(
+        "capsule_get_time",
+        unsafe { sim.as_ref() },
+        unsafe { t.as_mut() },
+        "t",
+        |s| s.observables().time,
+    )
 }
 
 /// Lattice steps run since the drive started.
@@ -308,7 +350,14 @@ pub unsafe extern "C" fn capsule_get_time(sim: *const CapsuleSim, t: *mut f64) -
 /// `sim` is NULL or a live instance; `steps` is NULL or writable.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn capsule_get_steps(sim: *const CapsuleSim, steps: *mut u64) -> i32 {
-    get("capsule_get_steps", sim, steps, "steps", |s| s.observables().steps)
+    // SAFETY: `sim` is NULL or a live instance, the out-pointer NULL or writable (the contract).
+    get(
+        "capsule_get_steps",
+        unsafe { sim.as_ref() },
+        unsafe { steps.as_mut() },
+        "steps",
+        |s| s.observables().steps,
+    )
 }
 
 /// Lattice steps per unit of scene time t* (1/Gamma in shear, D/u_mean in the pipe).
@@ -316,8 +365,18 @@ pub unsafe extern "C" fn capsule_get_steps(sim: *const CapsuleSim, steps: *mut u
 /// # Safety
 /// `sim` is NULL or a live instance; `steps_per_time` is NULL or writable.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn capsule_get_steps_per_time(sim: *const CapsuleSim, steps_per_time: *mut f64) -> i32 {
-    get("capsule_get_steps_per_time", sim, steps_per_time, "steps_per_time", |s| s.scene().steps_per_time)
+pub unsafe extern "C" fn capsule_get_steps_per_time(
+    sim: *const CapsuleSim,
+    steps_per_time: *mut f64,
+) -> i32 {
+    // SAFETY: `sim` is NULL or a live instance, the out-pointer NULL or writable (the contract).
+    get(
+        "capsule_get_steps_per_time",
+        unsafe { sim.as_ref() },
+        unsafe { steps_per_time.as_mut() },
+        "steps_per_time",
+        |s| s.scene().steps_per_time,
+    )
 }
 
 /// The Taylor deformation parameter D_xz = (L - B)/(L + B) in the x-z plane
@@ -327,7 +386,14 @@ pub unsafe extern "C" fn capsule_get_steps_per_time(sim: *const CapsuleSim, step
 /// `sim` is NULL or a live instance; `d` is NULL or writable.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn capsule_get_dxz(sim: *const CapsuleSim, d: *mut f64) -> i32 {
-    get("capsule_get_dxz", sim, d, "d", |s| s.observables().d_xz)
+    // SAFETY: `sim` is NULL or a live instance, the out-pointer NULL or writable (the contract).
+    get(
+        "capsule_get_dxz",
+        unsafe { sim.as_ref() },
+        unsafe { d.as_mut() },
+        "d",
+        |s| s.observables().d_xz,
+    )
 }
 
 /// Inclination of the capsule's major axis to the x axis in the x-z plane, in radians.
@@ -336,7 +402,14 @@ pub unsafe extern "C" fn capsule_get_dxz(sim: *const CapsuleSim, d: *mut f64) ->
 /// `sim` is NULL or a live instance; `theta` is NULL or writable.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn capsule_get_inclination(sim: *const CapsuleSim, theta: *mut f64) -> i32 {
-    get("capsule_get_inclination", sim, theta, "theta", |s| s.observables().inclination)
+    // SAFETY: `sim` is NULL or a live instance, the out-pointer NULL or writable (the contract).
+    get(
+        "capsule_get_inclination",
+        unsafe { sim.as_ref() },
+        unsafe { theta.as_mut() },
+        "theta",
+        |s| s.observables().inclination,
+    )
 }
 
 /// The capsule's centroid as fractions of the domain, `xyz = {x/Lx, y/Ly, z/Lz}` (unwrapped
@@ -346,7 +419,14 @@ pub unsafe extern "C" fn capsule_get_inclination(sim: *const CapsuleSim, theta: 
 /// `sim` is NULL or a live instance; `xyz` is NULL or points to 3 writable doubles.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn capsule_get_centroid(sim: *const CapsuleSim, xyz: *mut f64) -> i32 {
-    get("capsule_get_centroid", sim, xyz.cast::<[f64; 3]>(), "xyz", |s| s.observables().centroid)
+    // SAFETY: `sim` is NULL or a live instance, the out-pointer NULL or writable (the contract).
+    get(
+        "capsule_get_centroid",
+        unsafe { sim.as_ref() },
+        unsafe { xyz.cast::<[f64; 3]>().as_mut() },
+        "xyz",
+        |s| s.observables().centroid,
+    )
 }
 
 /// Membrane area over its initial area, A/A0 (1 without a body).
@@ -355,7 +435,14 @@ pub unsafe extern "C" fn capsule_get_centroid(sim: *const CapsuleSim, xyz: *mut 
 /// `sim` is NULL or a live instance; `a` is NULL or writable.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn capsule_get_area(sim: *const CapsuleSim, a: *mut f64) -> i32 {
-    get("capsule_get_area", sim, a, "a", |s| s.observables().area)
+    // SAFETY: `sim` is NULL or a live instance, the out-pointer NULL or writable (the contract).
+    get(
+        "capsule_get_area",
+        unsafe { sim.as_ref() },
+        unsafe { a.as_mut() },
+        "a",
+        |s| s.observables().area,
+    )
 }
 
 /// Enclosed volume over its initial volume, V/V0 (1 without a body).
@@ -364,7 +451,14 @@ pub unsafe extern "C" fn capsule_get_area(sim: *const CapsuleSim, a: *mut f64) -
 /// `sim` is NULL or a live instance; `v` is NULL or writable.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn capsule_get_volume(sim: *const CapsuleSim, v: *mut f64) -> i32 {
-    get("capsule_get_volume", sim, v, "v", |s| s.observables().volume)
+    // SAFETY: `sim` is NULL or a live instance, the out-pointer NULL or writable (the contract).
+    get(
+        "capsule_get_volume",
+        unsafe { sim.as_ref() },
+        unsafe { v.as_mut() },
+        "v",
+        |s| s.observables().volume,
+    )
 }
 
 /// Largest fluid speed |u| over the lattice at the last step, in lattice units (dx/dt).
@@ -373,7 +467,14 @@ pub unsafe extern "C" fn capsule_get_volume(sim: *const CapsuleSim, v: *mut f64)
 /// `sim` is NULL or a live instance; `u` is NULL or writable.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn capsule_get_max_velocity(sim: *const CapsuleSim, u: *mut f64) -> i32 {
-    get("capsule_get_max_velocity", sim, u, "u", |s| s.observables().max_velocity)
+    // SAFETY: `sim` is NULL or a live instance, the out-pointer NULL or writable (the contract).
+    get(
+        "capsule_get_max_velocity",
+        unsafe { sim.as_ref() },
+        unsafe { u.as_mut() },
+        "u",
+        |s| s.observables().max_velocity,
+    )
 }
 
 /// Fluid velocity `u[3]` at point `xyz[3]` by trilinear interpolation, in lattice units.
@@ -385,14 +486,25 @@ pub unsafe extern "C" fn capsule_get_max_velocity(sim: *const CapsuleSim, u: *mu
 /// `sim` is NULL or a live instance; `xyz` is NULL or points to 3 doubles; `u` is NULL or
 /// points to 3 writable doubles.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn capsule_sample_velocity(sim: *const CapsuleSim, xyz: *const f64, u: *mut f64) -> i32 {
+pub unsafe extern "C" fn capsule_sample_velocity(
+    sim: *const CapsuleSim,
+    xyz: *const f64,
+    u: *mut f64,
+) -> i32 {
+    // SAFETY: `sim` is NULL or a live instance, `xyz` NULL or 3 readable doubles, `u` NULL
+    // or 3 writable doubles (the contract).
+    let (sim, xyz, u) = unsafe {
+        (
+            sim.as_ref(),
+            xyz.cast::<[f64; 3]>().as_ref(),
+            u.cast::<[f64; 3]>().as_mut(),
+        )
+    };
     with_ref("capsule_sample_velocity", sim, |h| {
-        need(xyz, "xyz")?;
-        need(u, "u")?;
-        // SAFETY: non-NULL; the caller's contract gives 3 doubles.
-        let p = unsafe { xyz.cast::<[f64; 3]>().read() };
-        let v = h.sim.sample_velocity(p)?;
-        write_out(u.cast::<[f64; 3]>(), "u", v)
+        let p = *xyz.ok_or_else(|| Fail::null("xyz"))?;
+        let u = u.ok_or_else(|| Fail::null("u"))?;
+        *u = h.sim.sample_velocity(p)?;
+        Ok(())
     })
 }
 
@@ -411,7 +523,10 @@ pub unsafe extern "C" fn capsule_last_error(sim: *const CapsuleSim) -> *const c_
         None => c"capsule_last_error: `sim` is NULL".as_ptr(),
         // The pointer stays valid after the borrow ends: the CString is replaced only by a
         // later failing call, which the contract above rules out while it is used.
-        Some(h) => h.last_error.try_borrow().map_or(c"capsule_last_error: busy".as_ptr(), |s| s.as_ptr()),
+        Some(h) => h
+            .last_error
+            .try_borrow()
+            .map_or(c"capsule_last_error: busy".as_ptr(), |s| s.as_ptr()),
     }
 }
 
@@ -422,9 +537,10 @@ pub unsafe extern "C" fn capsule_last_error(sim: *const CapsuleSim) -> *const c_
 /// `sim` is NULL or a live instance; `size` is NULL or writable.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn capsule_state_size(sim: *const CapsuleSim, size: *mut usize) -> i32 {
+    // SAFETY: `sim` is NULL or a live instance, `size` NULL or writable (the contract).
+    let (sim, size) = unsafe { (sim.as_ref(), size.as_mut()) };
     with_ref("capsule_state_size", sim, |h| {
-        need(size, "size")?;
-        write_out(size, "size", h.sim.snapshot().len())
+        put(size, "size", h.sim.snapshot().len())
     })
 }
 
@@ -439,17 +555,28 @@ pub unsafe extern "C" fn capsule_state_size(sim: *const CapsuleSim, size: *mut u
 /// `sim` is NULL or a live instance; `buf` is NULL or points to `len` writable bytes;
 /// `written` is NULL or writable.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn capsule_state_save(sim: *const CapsuleSim, buf: *mut u8, len: usize, written: *mut usize) -> i32 {
+pub unsafe extern "C" fn capsule_state_save(
+    sim: *const CapsuleSim,
+    buf: *mut u8,
+    len: usize,
+    written: *mut usize,
+) -> i32 {
+    // SAFETY: `sim` is NULL or a live instance, `written` NULL or writable (the contract).
+    let (sim, written) = unsafe { (sim.as_ref(), written.as_mut()) };
     with_ref("capsule_state_save", sim, |h| {
-        need(buf, "buf")?;
-        need(written, "written")?;
+        need(buf.cast_const(), "buf")?;
+        let written = written.ok_or_else(|| Fail::null("written"))?;
         let bytes = h.sim.snapshot();
         if bytes.len() > len {
-            return Err(Fail::invalid(format!("`len` = {len} is too small: the state needs {} bytes", bytes.len())));
+            return Err(Fail::invalid(format!(
+                "`len` = {len} is too small: the state needs {} bytes",
+                bytes.len()
+            )));
         }
         // SAFETY: non-NULL and `len` >= bytes.len() writable bytes by the contract.
         unsafe { std::ptr::copy_nonoverlapping(bytes.as_ptr(), buf, bytes.len()) };
-        write_out(written, "written", bytes.len())
+        *written = bytes.len();
+        Ok(())
     })
 }
 
@@ -464,8 +591,13 @@ pub unsafe extern "C" fn capsule_state_save(sim: *const CapsuleSim, buf: *mut u8
 /// `sim` is NULL or a live instance used by this thread only; `buf` is NULL or points to
 /// `len` readable bytes.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn capsule_state_load(sim: *mut CapsuleSim, buf: *const u8, len: usize) -> i32 {
-    with_mut("capsule_state_load", sim, |h| {
+pub unsafe extern "C" fn capsule_state_load(
+    sim: *mut CapsuleSim,
+    buf: *const u8,
+    len: usize,
+) -> i32 {
+    // SAFETY: `sim` is NULL or a live instance used by this thread only (the contract).
+    with_mut("capsule_state_load", unsafe { sim.as_mut() }, |h| {
         need(buf, "buf")?;
         if h.blown_up.get() {
             return Err(Fail::new(
@@ -491,8 +623,13 @@ pub unsafe extern "C" fn capsule_state_load(sim: *mut CapsuleSim, buf: *const u8
 /// `sim` is NULL or a live instance used by this thread only; `path` is NULL or a
 /// NUL-terminated string; `options_json` is NULL or a NUL-terminated string.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn capsule_trace_open(sim: *mut CapsuleSim, path: *const c_char, options_json: *const c_char) -> i32 {
-    with_mut("capsule_trace_open", sim, |h| {
+pub unsafe extern "C" fn capsule_trace_open(
+    sim: *mut CapsuleSim,
+    path: *const c_char,
+    options_json: *const c_char,
+) -> i32 {
+    // SAFETY: `sim` is NULL or a live instance used by this thread only (the contract).
+    with_mut("capsule_trace_open", unsafe { sim.as_mut() }, |h| {
         // SAFETY: the caller's contract.
         let path = unsafe { opt_str(path, "path") }?.ok_or_else(|| Fail::null("path"))?;
         if path.is_empty() {
@@ -501,7 +638,11 @@ pub unsafe extern "C" fn capsule_trace_open(sim: *mut CapsuleSim, path: *const c
         // SAFETY: the caller's contract.
         let options = unsafe { opt_str(options_json, "options_json") }?;
         let options = crate::trace::TraceOptions::from_json(options)?;
-        Ok(crate::trace::open(&mut h.sim, std::path::Path::new(path), &options)?)
+        Ok(crate::trace::open(
+            &mut h.sim,
+            std::path::Path::new(path),
+            &options,
+        )?)
     })
 }
 
@@ -512,7 +653,10 @@ pub unsafe extern "C" fn capsule_trace_open(sim: *mut CapsuleSim, path: *const c
 /// `sim` is NULL or a live instance used by this thread only.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn capsule_trace_close(sim: *mut CapsuleSim) -> i32 {
-    with_mut("capsule_trace_close", sim, |h| Ok(crate::trace::close(&mut h.sim)?))
+    // SAFETY: `sim` is NULL or a live instance used by this thread only (the contract).
+    with_mut("capsule_trace_close", unsafe { sim.as_mut() }, |h| {
+        Ok(crate::trace::close(&mut h.sim)?)
+    })
 }
 
 #[cfg(test)]
@@ -526,29 +670,41 @@ mod tests {
     }
 
     fn last_error(h: &CapsuleSim) -> String {
-        unsafe { std::ffi::CStr::from_ptr(capsule_last_error(h)) }.to_str().unwrap().to_string()
+        unsafe { std::ffi::CStr::from_ptr(capsule_last_error(h)) }
+            .to_str()
+            .unwrap()
+            .to_string()
     }
 
     #[test]
     fn panic_in_a_body_poisons_the_instance() {
         let mut h = make();
-        let s = with_mut("capsule_test", &mut *h, |_| panic!("deliberate"));
+        let s = with_mut("capsule_test", Some(&mut *h), |_| panic!("deliberate"));
         assert_eq!(s, CapsuleStatus::Panic as i32);
         assert!(h.is_poisoned());
         let msg = last_error(&h);
-        assert!(msg.starts_with("capsule_test: internal error (panic): deliberate"), "{msg}");
+        assert!(
+            msg.starts_with("capsule_test: internal error (panic): deliberate"),
+            "{msg}"
+        );
         let mut t = -1.0;
-        assert_eq!(unsafe { capsule_get_time(&*h, &mut t) }, CapsuleStatus::Panic as i32);
+        assert_eq!(
+            unsafe { capsule_get_time(&*h, &mut t) },
+            CapsuleStatus::Panic as i32
+        );
         assert_eq!(t, -1.0, "out-param written on failure");
         let msg = last_error(&h);
-        assert!(msg.contains("unusable") && msg.contains("deliberate"), "{msg}");
+        assert!(
+            msg.contains("unusable") && msg.contains("deliberate"),
+            "{msg}"
+        );
         unsafe { capsule_free(Box::into_raw(h)) };
     }
 
     #[test]
     fn panic_in_a_const_body_poisons_too() {
         let h = make();
-        let s = with_ref("capsule_test", &*h, |_| panic!("const {}", "boom"));
+        let s = with_ref("capsule_test", Some(&*h), |_| panic!("const {}", "boom"));
         assert_eq!(s, CapsuleStatus::Panic as i32);
         assert!(h.is_poisoned() && last_error(&h).contains("const boom"));
     }
