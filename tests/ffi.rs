@@ -553,8 +553,6 @@ fn instances_side_by_side_match_separate_runs() {
 }
 
 #[test]
-#[ignore = "core bug: Simulation::restore_into cannot read snapshot() bytes (SceneConfig's \
-            skip_serializing_if fields break postcard); run with --ignored once fixed"]
 fn state_round_trip_continues_bit_for_bit() {
     let json = capsule_scene(0.1);
     let sim = init(&json);
