@@ -20,6 +20,9 @@ echo "== Python test venv (.venv)"
 echo "== Rust tests (release)"
 cargo test --release --workspace
 
+echo "== C ABI hosts: gcc/g++ against include/capsule_lbm.h, shared and static, valgrind"
+PYTHON=.venv/bin/python bash tests/c/run.sh
+
 echo "== FMU: cargo fmu, then fmpy and a C host on the official FMI headers (tests/python/test_fmu.py)"
 cargo fmu
 .venv/bin/python -m pytest -q tests/python/test_fmu.py
