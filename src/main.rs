@@ -1,6 +1,6 @@
 //! `capsule-lbm`: command-line front end. `main` is parse → run → exit code.
 
-use capsule_lbm::{Error, Scene, SceneConfig, Simulation};
+use capsule_lbm::{Error, Scene, SceneConfig, Simulation, trace};
 use clap::{Parser, Subcommand};
 use std::io::Write;
 use std::path::PathBuf;
@@ -36,6 +36,35 @@ enum Command {
         /// Hide the progress bar.
         #[arg(long)]
         quiet: bool,
+        /// Record an MCAP trace of the run to this file (see `docs/trace.md`).
+        #[arg(long)]
+        trace: Option<PathBuf>,
+        /// Scene time t* between `/membrane` messages of the trace (default: every output).
+        #[arg(long, requires = "trace")]
+        mesh_interval: Option<f64>,
+        /// Scene time t* between `/slice` messages of the trace (default: every output).
+        #[arg(long, requires = "trace")]
+        slice_interval: Option<f64>,
+        /// Largest wall-clock seconds between flushes of the trace's chunks (default 1).
+        #[arg(long, requires = "trace")]
+        flush_interval: Option<f64>,
+    },
+    /// Replay a trace: rebuild its scene, re-apply its inputs and compare every output bit for
+    /// bit. Exit status 0 if identical, 3 at the first divergence (printed), 1 on an error.
+    Replay {
+        /// The MCAP trace.
+        trace: PathBuf,
+        /// Worker threads for the replay (default: the recorded scene's `threads`).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Read a trace cut short (a killed writer) up to its last complete chunk.
+        #[arg(long)]
+        recover: bool,
+    },
+    /// Inspect or export a trace.
+    Trace {
+        #[command(subcommand)]
+        command: TraceCommand,
     },
     /// Print the resolved scene (every derived quantity) as JSON.
     Scene {
@@ -44,9 +73,35 @@ enum Command {
     },
 }
 
+#[derive(Subcommand)]
+enum TraceCommand {
+    /// Channels, message counts, time span and scene summary.
+    Info {
+        /// The MCAP trace.
+        trace: PathBuf,
+        /// Read a trace cut short (a killed writer) up to its last complete chunk.
+        #[arg(long)]
+        recover: bool,
+    },
+    /// Write the outputs and inputs as a CSV table.
+    Export {
+        /// The MCAP trace.
+        trace: PathBuf,
+        /// CSV file to write.
+        #[arg(long)]
+        csv: PathBuf,
+        /// Read a trace cut short (a killed writer) up to its last complete chunk.
+        #[arg(long)]
+        recover: bool,
+    },
+}
+
+/// Exit status of `replay` when the replay diverges from the recording.
+const EXIT_DIVERGED: u8 = 3;
+
 fn main() -> ExitCode {
     match run(Cli::parse()) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(code) => code,
         Err(e) => {
             eprintln!("capsule-lbm: error: {e}");
             ExitCode::FAILURE
@@ -54,24 +109,62 @@ fn main() -> ExitCode {
     }
 }
 
-fn run(cli: Cli) -> Result<(), Error> {
+fn run(cli: Cli) -> Result<ExitCode, Error> {
     match cli.command {
-        Command::Run { scene, time, interval, csv, threads, quiet } => {
+        Command::Run { scene, time, interval, csv, threads, quiet, trace: trace_path, mesh_interval, slice_interval, flush_interval } => {
             let mut config = load_config(scene.as_deref())?;
             if threads.is_some() {
                 config.threads = threads;
             }
-            let sim = Simulation::new(Scene::resolve(config)?)?;
+            let mut sim = Simulation::new(Scene::resolve(config)?)?;
             let out: Box<dyn Write> = match csv {
                 Some(p) => Box::new(std::fs::File::create(&p).map_err(|e| Error::from(e))?),
                 None => Box::new(std::io::stdout()),
             };
-            run_scene(sim, time, interval, out, quiet)
+            if let Some(p) = &trace_path {
+                let opts = trace::TraceOptions { mesh_interval, slice_interval, flush_interval_s: flush_interval };
+                trace::open(&mut sim, p, &opts)?;
+            }
+            let result = run_scene(&mut sim, time, interval, out, quiet);
+            let closed = trace::close(&mut sim);
+            result.and(closed)?;
+            Ok(ExitCode::SUCCESS)
         }
         Command::Scene { scene } => {
             let s = Scene::resolve(load_config(scene.as_deref())?)?;
             println!("{}", serde_json::to_string_pretty(&s).expect("scene serialises"));
-            Ok(())
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Replay { trace: path, threads, recover } => {
+            let t = trace::Trace::read(&path, recover)?;
+            let r = trace::replay(&t, threads)?;
+            match r.divergence {
+                None => {
+                    println!(
+                        "replay of {}: {} outputs bit-identical ({} input changes re-applied)",
+                        path.display(),
+                        r.compared,
+                        r.inputs_applied
+                    );
+                    Ok(ExitCode::SUCCESS)
+                }
+                Some(d) => {
+                    println!("replay of {}: DIVERGED after {} identical outputs", path.display(), r.compared);
+                    println!("{d}");
+                    Ok(ExitCode::from(EXIT_DIVERGED))
+                }
+            }
+        }
+        Command::Trace { command: TraceCommand::Info { trace: path, recover } } => {
+            print!("{}", trace::Trace::read(&path, recover)?.info());
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Trace { command: TraceCommand::Export { trace: path, csv, recover } } => {
+            let t = trace::Trace::read(&path, recover)?;
+            std::fs::write(&csv, t.export_csv())
+                .map_err(|e| Error::new(capsule_lbm::ErrorKind::Io, format!("{}: {e}", csv.display())))?;
+            eprintln!("{}: {} outputs written to {}", path.display(), t.output_count(), csv.display());
+            Ok(ExitCode::SUCCESS)
         }
     }
 }
@@ -97,7 +190,7 @@ fn csv_row(o: &capsule_lbm::Observables) -> String {
     )
 }
 
-fn run_scene(mut sim: Simulation, time: f64, interval: f64, mut out: Box<dyn Write>, quiet: bool) -> Result<(), Error> {
+fn run_scene(sim: &mut Simulation, time: f64, interval: f64, mut out: Box<dyn Write>, quiet: bool) -> Result<(), Error> {
     if !(interval > 0.0 && interval.is_finite()) {
         return Err(Error::out_of_range("--interval", interval, "finite and > 0"));
     }
