@@ -19,3 +19,7 @@ echo "== Python test venv (.venv)"
 
 echo "== Rust tests (release)"
 cargo test --release --workspace
+
+echo "== MCAP traces: CLI binary, then the Python mcap reader tests"
+cargo build --release
+.venv/bin/python -m pytest -q tests/python/test_trace.py

@@ -79,6 +79,8 @@ impl McapRecorder {
         let opts = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
             .chunk_size(Some(CHUNK_SIZE))
+            // Compress on the calling thread: chunks are small, and the cores belong to the solver.
+            .compression_threads(0)
             .profile("")
             .library(format!("capsule-lbm {}", env!("CARGO_PKG_VERSION")));
         let mut w = opts.create(BufWriter::new(file)).map_err(|e| io(&e))?;
