@@ -163,15 +163,17 @@ impl McapRecorder {
 
     fn write_mesh_and_slice(&mut self, sim: &Simulation) -> Result<()> {
         let t = sim.observables().time;
-        if t >= self.next_mesh && sim.membrane().is_some() {
-            let msg = self.membrane_msg(sim);
-            self.write(self.ch.membrane, to_log_time(t), &msg)?;
-            self.next_mesh = t + self.mesh_interval * (1.0 - 1e-9);
+        if let Some(k) = due(t, self.mesh_interval, self.next_mesh) {
+            if sim.membrane().is_some() {
+                let msg = self.membrane_msg(sim);
+                self.write(self.ch.membrane, to_log_time(t), &msg)?;
+            }
+            self.next_mesh = k;
         }
-        if t >= self.next_slice {
+        if let Some(k) = due(t, self.slice_interval, self.next_slice) {
             let msg = slice_msg(sim)?;
             self.write(self.ch.slice, to_log_time(t), &msg)?;
-            self.next_slice = t + self.slice_interval * (1.0 - 1e-9);
+            self.next_slice = k;
         }
         Ok(())
     }
@@ -214,6 +216,17 @@ impl McapRecorder {
             }],
         })
     }
+}
+
+/// Whether a message is due at time `t` for a channel recorded every `interval` (0: always)
+/// whose next slot is `next`: the slots are the multiples of `interval`, so messages land on
+/// them (to round-off) whatever the communication step. Returns the slot after `t`.
+fn due(t: f64, interval: f64, next: f64) -> Option<f64> {
+    if interval == 0.0 {
+        return Some(f64::NEG_INFINITY);
+    }
+    let slot = (t / interval + 1e-9).floor();
+    (slot >= next).then_some(slot + 1.0)
 }
 
 /// Foxglove `time` of a log time in ns.
