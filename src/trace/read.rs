@@ -367,7 +367,7 @@ pub fn replay(trace: &Trace, threads: Option<usize>) -> Result<ReplayReport> {
 /// found next to `target − prev`.
 pub fn exact_step(prev: f64, target: f64) -> Option<f64> {
     let mut dt = target - prev;
-    if !(dt >= 0.0) {
+    if dt.is_nan() || dt < 0.0 {
         return None;
     }
     for _ in 0..64 {
