@@ -26,3 +26,7 @@ PYTHON=.venv/bin/python bash tests/c/run.sh
 echo "== FMU: cargo fmu, then fmpy and a C host on the official FMI headers (tests/python/test_fmu.py)"
 cargo fmu
 .venv/bin/python -m pytest -q tests/python/test_fmu.py
+
+echo "== MCAP traces: CLI binary, then the Python mcap reader tests"
+cargo build --release
+.venv/bin/python -m pytest -q tests/python/test_trace.py
