@@ -1,0 +1,117 @@
+"""Type stubs of capsule_lbm (the native module capsule_lbm._native, re-exported)."""
+
+import os
+from typing import Any, Dict, Mapping, Optional, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+SNAPSHOT_VERSION: int
+EMBEDDED_DEFAULT_SCENE: str
+"""JSON text of the scene used when Simulation() gets None."""
+
+class UnstableError(RuntimeError):
+    """The run blew up or left the method's range; the message is the watchdog's reason.
+
+    The simulation refuses every later step with this error; its observables keep the last
+    good values (never NaN)."""
+
+class Simulation:
+    """A capsule in shear or pipe flow; the same solver as the CLI, the C ABI and the FMU.
+
+    ``scene`` is a dict (written to JSON with Python's json module), a JSON string, or None
+    for the embedded default. Invalid scenes raise ValueError naming the key and its range.
+    The GIL is released while a simulation is built and while it steps.
+    """
+
+    def __init__(self, scene: Union[Mapping[str, Any], str, None] = None) -> None: ...
+    @staticmethod
+    def from_state(state: bytes) -> "Simulation":
+        """Rebuild a simulation from :meth:`state` bytes; it continues bit for bit."""
+    def state(self) -> bytes:
+        """Full solver state (versioned; the FMU's serialised state)."""
+    def __reduce__(self) -> Tuple[Any, Tuple[bytes]]: ...
+
+    def step(self, dt: float) -> None:
+        """Advance scene time t* by ``dt`` in whole lattice steps (remainder carried).
+
+        Raises ValueError for NaN/inf/negative dt, UnstableError on a blow-up."""
+    def run_steps(self, n: int) -> None:
+        """Run ``n`` lattice steps. Raises ValueError for n < 0, UnstableError on a blow-up."""
+    def set_wall_velocity(self, ratio: float) -> None:
+        """Wall speed as a ratio of the nominal u_w (shear). ValueError for NaN or out of range."""
+    def set_pressure_drop(self, ratio: float) -> None:
+        """Pressure drop as a ratio of the nominal Δp (pipe). ValueError for NaN or out of range."""
+
+    @property
+    def time(self) -> float:
+        """Scene time t*."""
+    @property
+    def steps(self) -> int:
+        """Lattice steps since the drive started."""
+    @property
+    def D_xz(self) -> float:
+        """Taylor deformation parameter (L − B)/(L + B) in the x–z plane."""
+    @property
+    def inclination(self) -> float:
+        """Angle of the major axis to x in the x–z plane, radians."""
+    @property
+    def centroid(self) -> Tuple[float, float, float]:
+        """Centroid as fractions of the domain (x/Lx, y/Ly, z/Lz)."""
+    @property
+    def area(self) -> float:
+        """A/A0."""
+    @property
+    def volume(self) -> float:
+        """V/V0."""
+    @property
+    def max_velocity(self) -> float:
+        """Largest |u| over the fluid nodes (lattice units)."""
+    @property
+    def marker(self) -> Tuple[float, float, float]:
+        """Marker particle position, lattice coordinates."""
+    @property
+    def phi_total(self) -> Optional[float]:
+        """Total φ over the fluid, or None without the phase field."""
+    @property
+    def scene(self) -> Dict[str, Any]:
+        """The resolved scene: the given config and every derived number."""
+    @property
+    def inputs(self) -> Dict[str, float]:
+        """Current inputs {"wall_velocity": ratio, "pressure_drop": ratio}."""
+    @property
+    def fault(self) -> Optional[str]:
+        """The watchdog's reason if the run has stopped, else None."""
+    @property
+    def field_shape(self) -> Tuple[int, int, int]:
+        """(nx, ny, nz) of the field arrays, wall nodes included."""
+    def counters(self) -> Dict[str, float]:
+        """Seconds per stage ("moving", "fluid", "forces", "measuring") and "steps"."""
+
+    def vertices(self) -> npt.NDArray[np.float64]:
+        """Vertex positions, shape (N, 3), float64, a copy."""
+    def triangles(self) -> npt.NDArray[np.int64]:
+        """Vertex indices, shape (M, 3), int64, a copy; outward orientation."""
+    def velocity(self) -> npt.NDArray[np.float64]:
+        """Velocity at every real node, shape (nx, ny, nz, 3), float64, a copy."""
+    def phi(self) -> Optional[npt.NDArray[np.float64]]:
+        """φ at every real node, shape (nx, ny, nz), float64 copy, or None."""
+    def slice_y(
+        self, j: int
+    ) -> Tuple[npt.NDArray[np.float64], Optional[npt.NDArray[np.float64]]]:
+        """Plane y = j: velocity (nx, nz, 3) and φ (nx, nz) or None, float64 copies."""
+    def sample_velocity(self, x: float, y: float, z: float) -> Tuple[float, float, float]:
+        """Velocity at a point (lattice coordinates), trilinear."""
+
+    def trace_open(
+        self,
+        path: Union[str, "os.PathLike[str]"],
+        *,
+        mesh_interval: Optional[float] = ...,
+        slice_interval: Optional[float] = ...,
+        flush_interval_s: Optional[float] = ...,
+    ) -> None:
+        """Start an MCAP trace at ``path``. ValueError for bad options, OSError for I/O."""
+    def trace_close(self) -> None:
+        """Stop recording and close the trace (no-op if none). OSError for I/O."""

@@ -1,0 +1,486 @@
+/*!
+The Python module `capsule_lbm` (its native part, `capsule_lbm._native`): a thin shell over
+[`capsule_lbm::Simulation`], with no solver code of its own.
+
+* Every call that steps or builds a simulation releases the GIL ([`Python::detach`]), so
+  Python threads can run several simulations at once. The `Simulation` sits in a [`Mutex`]
+  (pyo3 classes must be `Sync`; the solver is only `Send`); the mutex is never held while the
+  GIL is being acquired, so a getter on a simulation that another thread is stepping waits
+  with the GIL released.
+* Errors become Python exceptions: `ValueError` (invalid scene or input, the Rust message with
+  the key and its range), `capsule_lbm.UnstableError` (a `RuntimeError`, the watchdog's
+  reason), `OSError` (trace I/O), `RuntimeError` (wrong state, internal error).
+* A Rust panic is caught here and becomes a `RuntimeError` naming it as an internal error; the
+  simulation it happened in is then refused for every later call (its state may be torn).
+* Arrays are copies (numpy owns them); field arrays include the wall nodes.
+*/
+
+use capsule_lbm::{Error, ErrorKind, Simulation, trace};
+use numpy::{PyArray1, PyArrayMethods};
+use pyo3::exceptions::{PyOSError, PyRuntimeError, PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyBytes, PyDict, PyString, PyTuple};
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::path::PathBuf;
+use std::sync::Mutex;
+
+pyo3::create_exception!(
+    capsule_lbm,
+    UnstableError,
+    PyRuntimeError,
+    "The simulation blew up or left the method's range (the message is the watchdog's reason: \
+     the quantity, the step and a remedy). The simulation refuses every later step; its \
+     observables keep the last good values."
+);
+
+/// Maps a core error to its Python exception.
+fn to_py(e: Error) -> PyErr {
+    let msg = e.message().to_string();
+    match e.kind() {
+        ErrorKind::InvalidInput => PyValueError::new_err(msg),
+        ErrorKind::Unstable => UnstableError::new_err(msg),
+        ErrorKind::Io => PyOSError::new_err(msg),
+        ErrorKind::WrongState => PyRuntimeError::new_err(msg),
+        ErrorKind::Internal => PyRuntimeError::new_err(format!("internal error (a bug in capsule_lbm): {msg}")),
+        _ => PyRuntimeError::new_err(msg),
+    }
+}
+
+/// The text of a caught panic.
+fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    if let Some(s) = payload.downcast_ref::<&str>() {
+        s.to_string()
+    } else if let Some(s) = payload.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "unknown panic payload".to_string()
+    }
+}
+
+/// Runs `f`, turning a panic into an internal error (no unwinding reaches pyo3's own boundary,
+/// which would raise a `PanicException` that `except Exception` does not catch).
+fn guarded<T>(f: impl FnOnce() -> Result<T, Error>) -> Result<T, Error> {
+    match catch_unwind(AssertUnwindSafe(f)) {
+        Ok(r) => r,
+        Err(p) => Err(Error::new(ErrorKind::Internal, format!("panic: {}", panic_message(p.as_ref())))),
+    }
+}
+
+/// A scene argument as JSON text: None → embedded default, str as is, a mapping through
+/// Python's `json.dumps`.
+fn scene_json(scene: Option<&Bound<'_, PyAny>>) -> PyResult<Option<String>> {
+    let Some(obj) = scene else { return Ok(None) };
+    if obj.is_none() {
+        return Ok(None);
+    }
+    if let Ok(s) = obj.cast::<PyString>() {
+        return Ok(Some(s.extract::<String>()?));
+    }
+    if obj.cast::<PyDict>().is_ok() || obj.hasattr("keys")? {
+        check_finite(obj, "")?;
+        let json = obj.py().import("json")?;
+        let text = json.call_method1("dumps", (obj,)).map_err(|e| {
+            PyValueError::new_err(format!("scene: the dict cannot be written as JSON: {e}"))
+        })?;
+        return Ok(Some(text.extract()?));
+    }
+    Err(PyTypeError::new_err(format!(
+        "scene must be a dict, a JSON string or None (the embedded default), not {}",
+        obj.get_type().name()?
+    )))
+}
+
+/// Refuses NaN and infinite floats anywhere in a scene mapping, naming the key (JSON has no
+/// NaN, so the scene parser would only see a syntax error).
+fn check_finite(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<()> {
+    if let Ok(x) = obj.cast::<pyo3::types::PyFloat>() {
+        let v = x.value();
+        if !v.is_finite() {
+            return Err(to_py(Error::out_of_range(path, v, "a finite number")));
+        }
+    } else if let Ok(d) = obj.cast::<PyDict>() {
+        for (k, v) in d.iter() {
+            let key = k.str()?.extract::<String>()?;
+            let sub = if path.is_empty() { key } else { format!("{path}.{key}") };
+            check_finite(&v, &sub)?;
+        }
+    } else if obj.cast::<pyo3::types::PyList>().is_ok() || obj.cast::<PyTuple>().is_ok() {
+        for (i, v) in obj.try_iter()?.enumerate() {
+            check_finite(&v?, &format!("{path}[{i}]"))?;
+        }
+    } else if !path.is_empty() || obj.cast::<PyDict>().is_ok() {
+        // Scalars other than floats: the scene parser checks them.
+    } else {
+        // A mapping that is not a dict: check its items.
+        for item in obj.call_method0("items")?.try_iter()? {
+            let (k, v): (Bound<'_, PyAny>, Bound<'_, PyAny>) = item?.extract()?;
+            check_finite(&v, &k.str()?.extract::<String>()?)?;
+        }
+    }
+    Ok(())
+}
+
+/// A lattice-Boltzmann simulation of a capsule in shear or pipe flow (the same solver as the
+/// CLI, the C ABI and the FMU).
+///
+/// Simulation(scene=None)
+///
+/// `scene` is a dict (written to JSON with Python's `json` module), a JSON string, or None for
+/// the embedded default scene. Keys (all optional): scene ("shear" | "pipe" | "periodic"),
+/// domain [Lx, Ly, Lz], Re, nu, viscosity_ratio, phase_field ("auto" | "on" | "off"),
+/// wall_velocity, pressure_drop, shape ("sphere" | "biconcave" | "none"), radius, mesh_level,
+/// G, K1, C_a, C_A, C_V, offset_z, disk_axis, initial_velocity, equilibration_steps, threads.
+/// Unknown keys and values out of range raise ValueError naming the key and its range.
+///
+/// Construction builds the body, equilibrates at rest for `equilibration_steps`, and starts
+/// the nominal drive at t* = 0 (shear: wall_velocity ratio 1; pipe: pressure_drop ratio 1).
+/// The GIL is released while it builds and while it steps, so threads can run several
+/// simulations at once. One simulation is used by one thread at a time (calls from several
+/// threads on the same object are serialised).
+///
+/// Errors: ValueError (invalid scene or input), capsule_lbm.UnstableError (blow-up, a
+/// RuntimeError), OSError (trace I/O), RuntimeError (internal error).
+#[pyclass(name = "Simulation", module = "capsule_lbm")]
+struct PySimulation {
+    inner: Mutex<Simulation>,
+}
+
+impl PySimulation {
+    fn wrap(sim: Simulation) -> Self {
+        PySimulation { inner: Mutex::new(sim) }
+    }
+
+    /// Runs `f` on the simulation with the GIL released (for steps and other long calls).
+    fn detached<T: Send>(&self, py: Python<'_>, f: impl FnOnce(&mut Simulation) -> Result<T, Error> + Send) -> PyResult<T> {
+        py.detach(|| {
+            let mut guard = self.inner.lock().map_err(|_| poisoned())?;
+            guarded(|| f(&mut guard))
+        })
+        .map_err(to_py)
+    }
+
+    /// Runs the short `f` with the GIL held; if another thread is stepping this simulation,
+    /// runs it with the GIL released once the simulation is free.
+    fn with<T: Send>(&self, py: Python<'_>, f: impl FnOnce(&mut Simulation) -> Result<T, Error> + Send) -> PyResult<T> {
+        match self.inner.try_lock() {
+            Ok(mut guard) => guarded(|| f(&mut guard)).map_err(to_py),
+            Err(std::sync::TryLockError::WouldBlock) => self.detached(py, f),
+            Err(std::sync::TryLockError::Poisoned(_)) => Err(to_py(poisoned())),
+        }
+    }
+
+    /// Reads the observables.
+    fn obs<T: Send>(&self, py: Python<'_>, f: impl FnOnce(&capsule_lbm::Observables) -> T + Send) -> PyResult<T> {
+        self.with(py, |s| Ok(f(s.observables())))
+    }
+}
+
+fn poisoned() -> Error {
+    Error::new(
+        ErrorKind::Internal,
+        "this simulation is unusable: an earlier call on it failed with an internal error (a panic); \
+         create a new one or restore a saved state",
+    )
+}
+
+/// A float64 numpy array of `shape` from C-order `data` (a copy owned by numpy).
+fn array_f64<'py>(py: Python<'py>, data: Vec<f64>, shape: &[usize]) -> PyResult<Bound<'py, PyAny>> {
+    Ok(PyArray1::from_vec(py, data).reshape(shape.to_vec())?.into_any())
+}
+
+fn json_to_py<'py>(py: Python<'py>, value: &impl serde::Serialize) -> PyResult<Bound<'py, PyAny>> {
+    let text = serde_json::to_string(value).map_err(|e| PyRuntimeError::new_err(format!("internal error: serialising to JSON: {e}")))?;
+    py.import("json")?.call_method1("loads", (text,))
+}
+
+#[pymethods]
+impl PySimulation {
+    #[new]
+    #[pyo3(signature = (scene = None))]
+    fn new(py: Python<'_>, scene: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        let json = scene_json(scene)?;
+        let sim = py.detach(|| guarded(|| Simulation::from_json(json.as_deref()))).map_err(to_py)?;
+        Ok(Self::wrap(sim))
+    }
+
+    /// Simulation.from_state(state: bytes) -> Simulation
+    ///
+    /// Rebuilds a simulation from `sim.state()` bytes (the same versioned serialisation as the
+    /// FMU state). The restored run continues bit for bit. Raises ValueError for bytes that are
+    /// not a state of this version.
+    #[staticmethod]
+    fn from_state(py: Python<'_>, state: &[u8]) -> PyResult<Self> {
+        let bytes = state.to_vec();
+        let sim = py.detach(|| guarded(|| Simulation::restore(&bytes))).map_err(to_py)?;
+        Ok(Self::wrap(sim))
+    }
+
+    /// state() -> bytes
+    ///
+    /// The full solver state (versioned, no pointers; the FMU's serialised state), for
+    /// checkpoints and roll-back. Restore with `Simulation.from_state`. Pickling uses it too.
+    fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
+        let bytes = self.detached(py, |s| Ok(s.snapshot()))?;
+        Ok(PyBytes::new(py, &bytes))
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let state = slf.borrow().state(py)?;
+        let ctor = slf.get_type().getattr("from_state")?;
+        PyTuple::new(py, [ctor, PyTuple::new(py, [state])?.into_any()])
+    }
+
+    /// step(dt: float) -> None
+    ///
+    /// Advances the scene time by `dt` (t*: tΓ in shear, tū/D in the pipe), running whole
+    /// lattice steps; the remainder is carried to the next call, so repeated calls never
+    /// drift. The GIL is released meanwhile. Raises ValueError for dt that is NaN, infinite or
+    /// negative, UnstableError if the run blows up (then and on every later call).
+    fn step(&self, py: Python<'_>, dt: f64) -> PyResult<()> {
+        self.detached(py, |s| s.advance(dt))
+    }
+
+    /// run_steps(n: int) -> None
+    ///
+    /// Runs `n` lattice steps (t* advances by n / steps_per_time). The GIL is released
+    /// meanwhile. Raises ValueError for n < 0, UnstableError on a blow-up.
+    fn run_steps(&self, py: Python<'_>, n: i64) -> PyResult<()> {
+        let n = u64::try_from(n).map_err(|_| to_py(Error::out_of_range("n", n, "n ≥ 0 lattice steps")))?;
+        self.detached(py, |s| s.run_steps(n))
+    }
+
+    /// set_wall_velocity(ratio: float) -> None
+    ///
+    /// Wall speed as a ratio of the scene's nominal u_w (1 nominal, 0 off, < 0 reversed;
+    /// shear only, no effect elsewhere). Raises ValueError for NaN or a ratio beyond the
+    /// stable speed (the message gives the range).
+    fn set_wall_velocity(&self, py: Python<'_>, ratio: f64) -> PyResult<()> {
+        self.with(py, |s| s.set_wall_velocity(ratio))
+    }
+
+    /// set_pressure_drop(ratio: float) -> None
+    ///
+    /// Pressure drop as a ratio of the scene's nominal Δp (pipe and periodic; no effect in
+    /// shear). Raises ValueError for NaN or a ratio beyond the stable range.
+    fn set_pressure_drop(&self, py: Python<'_>, ratio: f64) -> PyResult<()> {
+        self.with(py, |s| s.set_pressure_drop(ratio))
+    }
+
+    /// Scene time t* (the sum of the spans given to step()).
+    #[getter]
+    fn time(&self, py: Python<'_>) -> PyResult<f64> {
+        self.obs(py, |o| o.time)
+    }
+
+    /// Lattice steps since the drive started.
+    #[getter]
+    fn steps(&self, py: Python<'_>) -> PyResult<u64> {
+        self.obs(py, |o| o.steps)
+    }
+
+    /// Taylor deformation parameter D_xz = (L − B)/(L + B) in the x–z plane (0 without a body).
+    #[getter(D_xz)]
+    fn d_xz(&self, py: Python<'_>) -> PyResult<f64> {
+        self.obs(py, |o| o.d_xz)
+    }
+
+    /// Inclination of the major axis to x in the x–z plane, radians.
+    #[getter]
+    fn inclination(&self, py: Python<'_>) -> PyResult<f64> {
+        self.obs(py, |o| o.inclination)
+    }
+
+    /// Centroid (x/Lx, y/Ly, z/Lz) as fractions of the domain (unwrapped on periodic axes).
+    #[getter]
+    fn centroid(&self, py: Python<'_>) -> PyResult<(f64, f64, f64)> {
+        self.obs(py, |o| (o.centroid[0], o.centroid[1], o.centroid[2]))
+    }
+
+    /// Membrane area over its initial area, A/A0.
+    #[getter]
+    fn area(&self, py: Python<'_>) -> PyResult<f64> {
+        self.obs(py, |o| o.area)
+    }
+
+    /// Enclosed volume over its initial volume, V/V0.
+    #[getter]
+    fn volume(&self, py: Python<'_>) -> PyResult<f64> {
+        self.obs(py, |o| o.volume)
+    }
+
+    /// Largest |u| over the fluid nodes, lattice units.
+    #[getter]
+    fn max_velocity(&self, py: Python<'_>) -> PyResult<f64> {
+        self.obs(py, |o| o.max_velocity)
+    }
+
+    /// Position (x, y, z) of the marker particle on the membrane, lattice coordinates.
+    #[getter]
+    fn marker(&self, py: Python<'_>) -> PyResult<(f64, f64, f64)> {
+        self.obs(py, |o| (o.marker[0], o.marker[1], o.marker[2]))
+    }
+
+    /// Total φ over the fluid when the phase field is computed, else None.
+    #[getter]
+    fn phi_total(&self, py: Python<'_>) -> PyResult<Option<f64>> {
+        self.obs(py, |o| if o.phi_total.is_nan() { None } else { Some(o.phi_total) })
+    }
+
+    /// The resolved scene as a dict: the scene as given (`config`) and every derived number
+    /// (grid, nu, wall_velocity, pressure_drop, Re, steps_per_time, body, g, threads, …).
+    #[getter]
+    fn scene<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let scene = self.with(py, |s| Ok(s.scene().clone()))?;
+        json_to_py(py, &scene)
+    }
+
+    /// The current inputs as a dict {"wall_velocity": ratio, "pressure_drop": ratio}.
+    #[getter]
+    fn inputs<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let inputs = self.with(py, |s| Ok(s.inputs()))?;
+        json_to_py(py, &inputs)
+    }
+
+    /// The watchdog's reason if the run has stopped, else None.
+    #[getter]
+    fn fault(&self, py: Python<'_>) -> PyResult<Option<String>> {
+        self.with(py, |s| Ok(s.fault().map(|e| e.message().to_string())))
+    }
+
+    /// Node counts (nx, ny, nz) of the arrays from velocity() and phi(), wall nodes included.
+    #[getter]
+    fn field_shape(&self, py: Python<'_>) -> PyResult<(usize, usize, usize)> {
+        self.with(py, |s| {
+            let [x, y, z] = s.field_shape();
+            Ok((x, y, z))
+        })
+    }
+
+    /// Seconds of wall-clock time spent per stage of the step so far, and the steps counted:
+    /// {"moving", "fluid", "forces", "measuring", "steps"}.
+    fn counters<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let c = self.with(py, |s| Ok(*s.counters()))?;
+        let d = PyDict::new(py);
+        d.set_item("moving", c.moving.as_secs_f64())?;
+        d.set_item("fluid", c.fluid.as_secs_f64())?;
+        d.set_item("forces", c.forces.as_secs_f64())?;
+        d.set_item("measuring", c.measuring.as_secs_f64())?;
+        d.set_item("steps", c.steps)?;
+        Ok(d)
+    }
+
+    /// vertices() -> numpy.ndarray
+    ///
+    /// The membrane's current vertex positions, shape (N, 3), float64, lattice coordinates.
+    /// A copy: it does not change when the simulation steps. Shape (0, 3) without a body.
+    fn vertices<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let flat = self.with(py, |s| Ok(s.vertices().iter().flat_map(|v| [v.x, v.y, v.z]).collect::<Vec<f64>>()))?;
+        let n = flat.len() / 3;
+        array_f64(py, flat, &[n, 3])
+    }
+
+    /// triangles() -> numpy.ndarray
+    ///
+    /// The membrane's triangles as vertex indices, shape (M, 3), int64 (a copy), each
+    /// counter-clockwise seen from outside (outward normals). Shape (0, 3) without a body.
+    fn triangles<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let flat = self.with(py, |s| Ok(s.triangles().iter().flat_map(|t| t.map(i64::from)).collect::<Vec<i64>>()))?;
+        let m = flat.len() / 3;
+        Ok(PyArray1::from_vec(py, flat).reshape([m, 3])?.into_any())
+    }
+
+    /// velocity() -> numpy.ndarray
+    ///
+    /// The fluid velocity at every real node, shape (nx, ny, nz, 3), float64, lattice units,
+    /// C order, index [x, y, z, component]. (nx, ny, nz) = field_shape, which includes the
+    /// wall nodes on walled axes. A copy.
+    fn velocity<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let (data, [x, y, z]) = self.detached(py, |s| Ok((s.velocity_field(), s.field_shape())))?;
+        array_f64(py, data, &[x, y, z, 3])
+    }
+
+    /// phi() -> numpy.ndarray | None
+    ///
+    /// The order parameter φ at every real node, shape (nx, ny, nz), float64, a copy; None
+    /// when the phase field is not computed (viscosity_ratio 1 and phase_field not "on").
+    fn phi<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        let (data, [x, y, z]) = self.detached(py, |s| Ok((s.phi_field(), s.field_shape())))?;
+        data.map(|d| array_f64(py, d, &[x, y, z])).transpose()
+    }
+
+    /// slice_y(j: int) -> tuple[numpy.ndarray, numpy.ndarray | None]
+    ///
+    /// The plane y = j (real node index, 0 ≤ j < ny): velocity of shape (nx, nz, 3) and φ of
+    /// shape (nx, nz) or None, float64 copies. Raises ValueError for j out of range.
+    fn slice_y<'py>(&self, py: Python<'py>, j: i64) -> PyResult<(Bound<'py, PyAny>, Option<Bound<'py, PyAny>>)> {
+        let ((u, phi), [x, _, z]) = self.with(py, |s| {
+            let ny = s.field_shape()[1];
+            let jj = usize::try_from(j).map_err(|_| Error::out_of_range("j", j, &format!("0 ≤ j < {ny}")))?;
+            Ok((s.slice_y(jj)?, s.field_shape()))
+        })?;
+        let u = array_f64(py, u, &[x, z, 3])?;
+        let phi = phi.map(|p| array_f64(py, p, &[x, z])).transpose()?;
+        Ok((u, phi))
+    }
+
+    /// sample_velocity(x: float, y: float, z: float) -> tuple[float, float, float]
+    ///
+    /// Fluid velocity at a point (lattice coordinates) by trilinear interpolation.
+    fn sample_velocity(&self, py: Python<'_>, x: f64, y: f64, z: f64) -> PyResult<(f64, f64, f64)> {
+        let u = self.with(py, |s| s.sample_velocity([x, y, z]))?;
+        Ok((u[0], u[1], u[2]))
+    }
+
+    /// trace_open(path, **options) -> None
+    ///
+    /// Starts recording this simulation to the MCAP file at `path` (str or os.PathLike).
+    /// Keyword options become the trace options JSON: mesh_interval (t* between /membrane
+    /// messages), slice_interval (t* between /slice messages), flush_interval_s (largest
+    /// wall-clock seconds between flushes). Raises ValueError for unknown or invalid options,
+    /// OSError if the file cannot be written.
+    #[pyo3(signature = (path, **options))]
+    fn trace_open(&self, py: Python<'_>, path: PathBuf, options: Option<&Bound<'_, PyDict>>) -> PyResult<()> {
+        let json = match options {
+            Some(d) if !d.is_empty() => Some(scene_json(Some(d.as_any()))?.unwrap_or_default()),
+            _ => None,
+        };
+        let opts = trace::TraceOptions::from_json(json.as_deref()).map_err(to_py)?;
+        self.detached(py, |s| trace::open(s, &path, &opts))
+    }
+
+    /// trace_close() -> None
+    ///
+    /// Stops recording and closes the trace file (no-op if none is open). Raises OSError if
+    /// the file cannot be finished. Dropping the simulation closes it too.
+    fn trace_close(&self, py: Python<'_>) -> PyResult<()> {
+        self.detached(py, trace::close)
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        self.with(py, |s| {
+            let o = s.observables();
+            Ok(format!(
+                "<capsule_lbm.Simulation {:?} grid {:?} t*={} steps={} D_xz={:.6}{}>",
+                s.scene().kind,
+                s.field_shape(),
+                o.time,
+                o.steps,
+                o.d_xz,
+                if s.fault().is_some() { " (stopped: unstable)" } else { "" }
+            ))
+        })
+    }
+}
+
+/// The native part of `capsule_lbm`; import `capsule_lbm` instead.
+#[pymodule]
+#[pyo3(name = "_native")]
+fn native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PySimulation>()?;
+    m.add("UnstableError", m.py().get_type::<UnstableError>())?;
+    m.add("EMBEDDED_DEFAULT_SCENE", capsule_lbm::config::EMBEDDED_DEFAULT)?;
+    m.add("SNAPSHOT_VERSION", capsule_lbm::sim::SNAPSHOT_VERSION)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}
