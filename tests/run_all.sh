@@ -19,3 +19,11 @@ echo "== Python test venv (.venv)"
 
 echo "== Rust tests (release)"
 cargo test --release --workspace
+
+echo "== Python module: build the wheel into .venv (maturin from PyPI as the build backend)"
+# The C ABI comparison in tests/python reads target/release/libcapsule_lbm.so.
+cargo build --release --lib
+.venv/bin/python -m pip install -q .
+
+echo "== Python tests"
+.venv/bin/python -m pytest -q -rsx tests/python
