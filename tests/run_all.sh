@@ -26,4 +26,4 @@ cargo build --release --lib
 .venv/bin/python -m pip install -q .
 
 echo "== Python tests"
-.venv/bin/python -m pytest -q -rsx tests/python
+.venv/bin/python -m pytest -q -rsx tests/python/test_python.py
