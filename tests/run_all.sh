@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Runs every test of the project from a fresh clone: installs what the tests need (a Python
-# venv from PyPI, Debian packages with apt-get when missing), then the Rust tests in release
-# profile, then the host tests.
+# venv from PyPI, Debian packages with apt-get when missing), runs the Rust tests in release
+# profile, builds the CLI, the C libraries, the FMU and the Python wheel, then the C/C++ host
+# tests and the Python tests (fmpy, mcap, the module).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -20,13 +21,13 @@ echo "== Python test venv (.venv)"
 echo "== Rust tests (release)"
 cargo test --release --workspace
 
+echo "== Build: CLI and C libraries, FMU (cargo fmu), Python wheel into .venv"
+cargo build --release
+cargo fmu
+.venv/bin/python -m pip install -q .
+
 echo "== C ABI hosts: gcc/g++ against include/capsule_lbm.h, shared and static, valgrind"
 PYTHON=.venv/bin/python bash tests/c/run.sh
 
-echo "== FMU: cargo fmu, then fmpy and a C host on the official FMI headers (tests/python/test_fmu.py)"
-cargo fmu
-.venv/bin/python -m pytest -q tests/python/test_fmu.py
-
-echo "== MCAP traces: CLI binary, then the Python mcap reader tests"
-cargo build --release
-.venv/bin/python -m pytest -q tests/python/test_trace.py
+echo "== Python tests: FMU under fmpy, MCAP traces, the Python module"
+.venv/bin/python -m pytest -q -rsx tests/python
