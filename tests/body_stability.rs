@@ -271,6 +271,13 @@ fn huge_membrane_force_is_stopped() {
 // ---------------------------------------------------------------------------------------
 // Investigation (ignored): the inverted triangle reported in shear at R = 6, G = 0.075,
 // Re = 0.1, ν = 0.1 (K1 = 2.2e-3, under the pre-flight limit 3.1e-3).
+// Finding (83 s): a genuine fold from the explicit-coupling instability, not a false alarm.
+// The membrane energy grows ×2.2 per 100 steps from step ≈ 1400 while D is only 0.05–0.1
+// (E ∝ D² would give ×1.2); the cosine between the normals of two triangles sharing an edge
+// falls 0.98 → 0.07 (step 2000) → −0.74 (step 2400): the surface crumples; the normals turn
+// away from the radial direction too (min 0.135), so the co-rotation is not to blame. The
+// same growth happens at rest (k1_probe), so the limit is not lower "in shear": the
+// pre-flight limit itself is too high. Fault at step 2447 (t* 0.680), D = 0.099.
 
 /// Per-triangle diagnostics of a mesh: (min co-rotated cosine, its triangle), (min cosine
 /// of the normal with the outward radial direction from the centroid, its triangle), (min
@@ -344,8 +351,12 @@ fn shear_fold_investigation() {
     println!("wall time {:.1} s", t0.elapsed().as_secs_f64());
     let Some(e) = fault else { println!("no fault up to t* = 3"); return };
     println!("FAULT: {e}");
-    // Replay the last chunk step by step.
-    let mut s = Simulation::restore(&snap).unwrap();
+    // Replay the last chunk step by step (needs Simulation::restore, which fails on this
+    // scene until the snapshot bug below is fixed; the per-chunk table above is the evidence).
+    let mut s = match Simulation::restore(&snap) {
+        Ok(s) => s,
+        Err(e) => { println!("replay skipped: {e}"); return; }
+    };
     loop {
         let before = orientation_stats(&s);
         let u = s.observables().max_velocity;
@@ -430,4 +441,23 @@ fn k1_probe() {
         }
         println!("R {radius} L{level} box {n} nu {nu} l0 {edge:.3} f {f} K1 {:.3e}: E/E0 every 500 steps:{line}", f * limit);
     }
+}
+
+/// BUG (fails; ignored): `Simulation::restore` cannot read a snapshot of a scene whose JSON
+/// leaves optional keys out: `SceneConfig`'s `skip_serializing_if = "Option::is_none"`
+/// drops fields from the postcard (non-self-describing) encoding, so they are misread.
+/// `cargo test --release --test body_stability -- --ignored snapshot_of_a_body_scene`
+#[test]
+#[ignore]
+fn snapshot_of_a_body_scene_restores() {
+    let mut s = sim(&periodic(1e-3, NU, 4.0, 3, 16));
+    stretch(&mut s, 8.0, 1.05);
+    s.run_steps(10).unwrap();
+    let mut t = match Simulation::restore(&s.snapshot()) {
+        Ok(t) => t,
+        Err(e) => panic!("restore failed: {e}"),
+    };
+    s.run_steps(10).unwrap();
+    t.run_steps(10).unwrap();
+    assert_eq!(s.vertices(), t.vertices());
 }
