@@ -125,3 +125,33 @@ fn pipe_probe() {
         if let Err(e) = r { println!("{e}"); break; }
     }
 }
+
+/// Probe (ignored): is the inverted triangle that stops the centred pipe run at step ≈ 864
+/// a fold? Prints, every 20 steps from 700, the smallest cosine between the normals of two
+/// triangles sharing an edge (a crumple or fold makes it negative) and the watchdog verdict.
+/// `cargo test --release --test body_pipe -- --ignored --nocapture pipe_fold`
+#[test]
+#[ignore]
+fn pipe_fold_probe() {
+    let json = r#"{"scene":"pipe","radius":4,"domain":[32,16,16],"nu":0.3,"threads":2}"#;
+    let mut s = Simulation::from_json(Some(json)).unwrap();
+    s.run_steps(700).unwrap();
+    loop {
+        let r = s.run_steps(20);
+        let m = s.membrane().unwrap();
+        let mut by_edge = std::collections::HashMap::new();
+        for (e, t) in m.mesh.triangles.iter().enumerate() {
+            for k in 0..3 {
+                let (i, j) = (t[k].min(t[(k + 1) % 3]), t[k].max(t[(k + 1) % 3]));
+                by_edge.entry((i, j)).or_insert_with(Vec::new).push(e);
+            }
+        }
+        let adj = by_edge.values().filter_map(|v| if let [e, f] = v[..] {
+            let (n, q) = (m.mesh.normal(e), m.mesh.normal(f));
+            Some(n.dot(&q) / (n.norm() * q.norm()))
+        } else { None }).fold(f64::MAX, f64::min);
+        let e = m.energy().total();
+        println!("step {}: min adjacent cos {adj:.3}, E {e:.3e}, D {:.3}, {:?}", s.observables().steps, s.observables().d_xz, r.as_ref().err().map(|e| e.to_string()));
+        if r.is_err() { break; }
+    }
+}
