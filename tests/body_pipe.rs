@@ -155,3 +155,19 @@ fn pipe_fold_probe() {
         if r.is_err() { break; }
     }
 }
+
+/// BUG (fails; ignored): the square duct alone blows up at the pipe scene's default ν = 0.5
+/// (and at 0.4): max |u| passes 0.15 by step ≈ 90 next to a wall corner and the watchdog
+/// stops it at step 106 (expected u_max = 0.0465). ν = 0.3 is stable (u_max 0.0282 against
+/// 0.0279 from the series solution).
+/// `cargo test --release --test body_pipe -- --ignored duct_at_default`
+#[test]
+#[ignore]
+fn duct_at_default_viscosity_is_stable() {
+    let mut s = Simulation::from_json(Some(r#"{"scene":"pipe","radius":4,"domain":[32,16,16],"shape":"none","threads":2}"#)).unwrap();
+    if let Err(e) = s.run_steps(500) {
+        panic!("{e}");
+    }
+    let umax = s.scene().drive_scale * DUCT_PEAK_TO_MEAN;
+    assert!((s.observables().max_velocity / umax - 1.0).abs() < 0.05);
+}

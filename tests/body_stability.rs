@@ -461,3 +461,15 @@ fn snapshot_of_a_body_scene_restores() {
     t.run_steps(10).unwrap();
     assert_eq!(s.vertices(), t.vertices());
 }
+
+/// BUG (fails; ignored): the embedded default scene (`config::EMBEDDED_DEFAULT`: shear,
+/// R = 6, G = 0.075, Re = 0.1, ν = 0.5) has K1 = Re ν²/(R G) = 5.6e-2, 35 times the
+/// pre-flight limit 1.6e-3, so `Simulation::from_json(None)` (and the CLI without a scene)
+/// is refused. `cargo test --release --test body_stability -- --ignored embedded_default`
+#[test]
+#[ignore]
+fn embedded_default_scene_is_accepted() {
+    if let Err(e) = resolve(capsule_lbm::config::EMBEDDED_DEFAULT) {
+        panic!("the embedded default is refused: {e}");
+    }
+}
