@@ -14,7 +14,10 @@
 //!
 //! CI: `cargo test --release --test body_small_deformation -- --nocapture` (domain 36×24×36, G = 0.01).
 //! Both G: `cargo test --release --test body_small_deformation -- --ignored --nocapture two_g`.
-//! Full (domain 48×30×48, confinement 2R/L_z = 0.25, about 4 min on 2 cores):
+//! Full (domain 48×30×48, confinement 2R/L_z = 0.25). CURRENTLY FAILS: at G = 0.005 D
+//! reaches 0.0206 at step 11000 (still rising; theory 0.0214), then the membrane crumples
+//! (A/A0 1.0004 → 1.038, D → 0.005) and the watchdog stops it at step 18273, although K1 is
+//! only 9 % of the pre-flight limit. See the report of issue 3.
 //! `cargo test --release --test body_small_deformation -- --ignored --nocapture full_domain`
 
 use capsule_lbm::membrane::{effective_moduli, taylor_small_deformation};
@@ -71,6 +74,11 @@ fn steady(g: f64, domain: [usize; 3], max_steps: u64) -> Result {
                 o.steps, o.time, t0.elapsed().as_secs_f64(), o.d_xz, o.d_xz / g, theory / g, o.d_xz / theory, o.inclination, o.area, o.volume
             );
             assert!(settled, "D did not settle within {max_steps} steps: {:?}", &hist[n.saturating_sub(6)..]);
+            // Guard against the long-run coupling instability (body_stability.rs): it shows
+            // first as area growth far beyond the O(D²) of an ellipsoid (measured here at the
+            // settle point: 6.5e-4 at G = 0.005, 2.8e-3 at G = 0.01, already rising; in the
+            // 48×30×48 domain it takes over at ≈ 11000 steps and folds the mesh at 18273).
+            assert!(o.area - 1.0 < 5e-3, "area grew to {} (mesh instability?)", o.area);
             return Result { g, d: o.d_xz, theory, incl: o.inclination, steps: o.steps, time: o.time };
         }
     }
