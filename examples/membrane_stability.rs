@@ -8,8 +8,9 @@
 use capsule_lbm::{Scene, SceneConfig, Simulation};
 use nalgebra::Vector3;
 
-/// Runs `steps` lattice steps from a 5 % stretch; true if the membrane energy fell and no
-/// watchdog fired.
+/// Runs `steps` lattice steps from a 5 % stretch; true if no watchdog fired and the membrane
+/// energy still falls over the second half of the run (a short-wave mode can grow slowly
+/// under the decaying stretch, so only the late trend tells).
 fn relaxes(coupling: &str, k1: f64, nu: f64, level: u32, radius: f64, steps: u64) -> bool {
     let json = format!(
         r#"{{"scene":"periodic","domain":[24,24,24],"shape":"sphere","radius":{radius},"K1":{k1},"nu":{nu},"mesh_level":{level},"coupling_velocity":"{coupling}"}}"#
@@ -21,23 +22,26 @@ fn relaxes(coupling: &str, k1: f64, nu: f64, level: u32, radius: f64, steps: u64
         let d = r - c;
         c + Vector3::new(d.x * s, d.y / s.sqrt(), d.z / s.sqrt())
     });
-    let e0 = sim.membrane().unwrap().energy().total();
-    if sim.run_steps(steps).is_err() {
+    if sim.run_steps(steps / 2).is_err() {
         return false;
     }
-    sim.membrane().unwrap().energy().total() < e0
+    let e_half = sim.membrane().unwrap().energy().total();
+    if sim.run_steps(steps / 2).is_err() {
+        return false;
+    }
+    sim.membrane().unwrap().energy().total() < e_half
 }
 
 fn main() {
     println!("coupling,nu,mesh_level,radius,mean_edge,k1_stable,k1_unstable");
-    for coupling in ["paper", "streamed"] {
-    for &(radius, level) in &[(6.0, 3u32), (6.0, 4)] {
+    for (coupling, bracket) in [("streamed", (1e-3f64, 0.1f64)), ("paper", (1e-4, 3.5e-3))] {
+    for &(radius, level) in &[(6.0, 3u32)] {
         let edge = capsule_lbm::membrane::Mesh::sphere(level, radius, Vector3::zeros()).mean_edge_length();
-        for &nu in &[0.05, 0.1, 0.2, 0.5] {
-            let (mut lo, mut hi) = (1e-5f64, 1.0f64);
-            for _ in 0..10 {
+        for &nu in &[0.1] {
+            let (mut lo, mut hi) = bracket;
+            for _ in 0..7 {
                 let mid = (lo * hi).sqrt();
-                if relaxes(coupling, mid, nu, level, radius, 1500) { lo = mid } else { hi = mid }
+                if relaxes(coupling, mid, nu, level, radius, 8000) { lo = mid } else { hi = mid }
             }
             println!("{coupling},{nu},{level},{radius},{edge:.3},{lo:.4e},{hi:.4e}");
         }

@@ -15,7 +15,7 @@
 //! The investigation of the G = 0.075 shear fold is `#[ignore]`d (about 2 min):
 //! `cargo test --release --test body_stability -- --ignored --nocapture shear_fold`
 
-use capsule_lbm::config::{k1_limit, speed_limit};
+use capsule_lbm::config::{CouplingVelocity, k1_limit, speed_limit};
 use capsule_lbm::membrane::Mesh;
 use capsule_lbm::watchdog::SPEED_MARGIN;
 use capsule_lbm::{ErrorKind, Scene, SceneConfig, Simulation};
@@ -31,7 +31,7 @@ fn sim(json: &str) -> Simulation {
 
 fn periodic(k1: f64, nu: f64, radius: f64, level: u32, n: usize) -> String {
     format!(
-        r#"{{"scene":"periodic","domain":[{n},{n},{n}],"shape":"sphere","radius":{radius},"mesh_level":{level},"K1":{k1},"nu":{nu},"threads":2}}"#
+        r#"{{"scene":"periodic","domain":[{n},{n},{n}],"shape":"sphere","radius":{radius},"mesh_level":{level},"K1":{k1},"nu":{nu},"threads":2,"coupling_velocity":"paper"}}"#
     )
 }
 
@@ -76,7 +76,7 @@ const NU: f64 = 0.1;
 fn k1_preflight_each_side() {
     let (radius, level, n) = (4.0, 3, 16);
     let edge = Mesh::sphere(level, radius, Vector3::zeros()).mean_edge_length();
-    let limit = k1_limit(NU, edge);
+    let limit = k1_limit(CouplingVelocity::Paper, NU, edge);
     println!("R = {radius}, level {level}, mean edge {edge:.4}, nu = {NU}: K1 limit {limit:.4e}");
 
     // Just under: a 5 % stretch relaxes over the first 1000 steps (the window in which the
@@ -157,16 +157,19 @@ fn edge_watchdog_each_side() {
 fn inverted_triangle_watchdog_each_side() {
     let json = periodic(1e-3, NU, 3.0, 2, 24);
     let (c, z0) = (12.0, 12.0 + 1.5);
-    // The cap above z0 is squashed toward z0 (factor +0.5, still a valid surface) or folded
-    // down through it (factor −2). A fold by −k maps normals by diag(−k, −k, 1) (the
-    // cofactor of diag(1, 1, −k)), so the cap's steep triangles (normal tilted more than
-    // atan(1/√k) from z) turn to face against their reference normal; a mild fold (k < 1)
-    // leaves a valid dimple.
-    for (factor, fails) in [(0.5, false), (-2.0, true)] {
+    // Valid: the cap above z0 squashed toward z0 (factor +0.5). Folded: the cap turned down
+    // through z0 into a dimple (factor −2), whose rim is a crease sharper than 90°, and the
+    // top vertex pushed through the surface to the centre.
+    let cases: [(&str, Box<dyn Fn(Vector3<f64>) -> Vector3<f64>>, bool); 3] = [
+        ("cap squashed by 0.5", Box::new(move |r| if r.z > z0 { Vector3::new(r.x, r.y, z0 + 0.5 * (r.z - z0)) } else { r }), false),
+        ("cap folded into a dimple by -2", Box::new(move |r| if r.z > z0 { Vector3::new(r.x, r.y, z0 - 2.0 * (r.z - z0)) } else { r }), true),
+        ("top vertex pushed to the centre", Box::new(move |r| if r.z > c + 2.99 { Vector3::new(r.x, r.y, c) } else { r }), true),
+    ];
+    for (name, map, fails) in cases {
         let mut s = sim(&json);
-        s.deform_membrane(|r| if r.z > z0 { Vector3::new(r.x, r.y, z0 + factor * (r.z - z0)) } else { r });
+        s.deform_membrane(|r| map(r));
         let r = s.run_steps(1);
-        println!("cap above z = {z0} (centre {c}) scaled by {factor}: {:?}", r.as_ref().map_err(|e| e.to_string()));
+        println!("{name}: {:?}", r.as_ref().map_err(|e| e.to_string()));
         if fails {
             let e = r.unwrap_err();
             assert_eq!(e.kind(), ErrorKind::Unstable);
@@ -402,7 +405,7 @@ fn shear_fold_investigation() {
 #[ignore]
 fn k1_limit_holds_for_long_runs() {
     let (radius, level, n) = (4.0, 3, 16);
-    let limit = k1_limit(NU, Mesh::sphere(level, radius, Vector3::zeros()).mean_edge_length());
+    let limit = k1_limit(CouplingVelocity::Paper, NU, Mesh::sphere(level, radius, Vector3::zeros()).mean_edge_length());
     let mut s = sim(&periodic(0.95 * limit, NU, radius, level, n));
     stretch(&mut s, 8.0, 1.05);
     let e0 = s.membrane().unwrap().energy().total();
@@ -426,7 +429,7 @@ fn k1_probe() {
     let steps: u64 = std::env::var("PROBE_STEPS").ok().and_then(|v| v.parse().ok()).unwrap_or(4000);
     let nu: f64 = std::env::var("PROBE_NU").ok().and_then(|v| v.parse().ok()).unwrap_or(NU);
     let edge = Mesh::sphere(level, radius, Vector3::zeros()).mean_edge_length();
-    let limit = k1_limit(nu, edge);
+    let limit = k1_limit(CouplingVelocity::Paper, nu, edge);
     for f in fs {
         let mut s = sim(&periodic(f * limit, nu, radius, level, n));
         stretch(&mut s, n as f64 / 2.0, 1.05);

@@ -65,8 +65,10 @@ pub struct Reference {
     pub volume: f64,
     /// `K̄_m`, mean of `K_m = K¹ l_m0²` over the springs.
     pub mean_spring_modulus: f64,
-    /// Rest vertex positions (used by the watchdog's co-rotated orientation check).
+    /// Rest vertex positions.
     pub positions: Vec<Vector3<f64>>,
+    /// The three edge-neighbours of each triangle (for the watchdog's fold check).
+    pub triangle_neighbours: Vec<[u32; 3]>,
 }
 
 impl Reference {
@@ -88,6 +90,7 @@ impl Reference {
             triangle_areas,
             vertex_areas,
             positions: mesh.positions.clone(),
+            triangle_neighbours: mesh.triangle_neighbours(),
         }
     }
 }

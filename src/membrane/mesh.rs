@@ -122,6 +122,29 @@ impl Mesh {
         (self.positions[a as usize] - self.positions[b as usize]).norm()
     }
 
+    /// The three triangles that share an edge with each triangle (closed meshes), in the
+    /// order of the triangle's edges `ab`, `bc`, `ca`.
+    pub fn triangle_neighbours(&self) -> Vec<[u32; 3]> {
+        let mut by_edge = std::collections::HashMap::new();
+        for (e, t) in self.triangles.iter().enumerate() {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                by_edge.entry((a.min(b), a.max(b))).or_insert_with(Vec::new).push(e as u32);
+            }
+        }
+        self.triangles
+            .iter()
+            .enumerate()
+            .map(|(e, t)| {
+                std::array::from_fn(|k| {
+                    let (a, b) = (t[k], t[(k + 1) % 3]);
+                    let pair = &by_edge[&(a.min(b), a.max(b))];
+                    pair.iter().copied().find(|&f| f != e as u32).unwrap_or(e as u32)
+                })
+            })
+            .collect()
+    }
+
     /// Mean edge length.
     pub fn mean_edge_length(&self) -> f64 {
         let sum: f64 = (0..self.edges.len()).map(|m| self.edge_length(m)).sum();

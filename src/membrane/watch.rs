@@ -5,14 +5,16 @@
 //! 1. every position is finite;
 //! 2. every edge is shorter than `max_stretch · l_m0`;
 //! 3. no triangle has collapsed (`A_e < min_area_ratio · A_e0`);
-//! 4. no triangle is inverted: its normal must not oppose its reference outward normal
-//!    *co-rotated* with the body. The body rotation is the best-fit (Kabsch) rotation of
-//!    the reference vertices onto the current ones, so a capsule that tumbles or
-//!    tank-treads is not reported; a triangle is inverted when `n_e · (R n_e0) < 0`.
+//! 4. no fold: the normals of two triangles that share an edge must not oppose
+//!    (`n_e · n_f < 0`, a dihedral turn of more than 90° across one edge). The test is
+//!    local, so a capsule that tumbles, tank-treads or turns into a deep parachute cup
+//!    (normals far from their rest direction while the surface stays smooth: the smallest
+//!    neighbour cosine of the pipe parachute is 0.44) is not reported, while a crumpling
+//!    surface, a crease or a flipped triangle is. The triangle reported is the one that
+//!    opposes most of its neighbours.
 //!
-//! Limitation: the co-rotated test compares each triangle with one rigid rotation of
-//! the whole body, so under very large non-rigid deformation (a normal turned by more
-//! than 90° while the surface stays valid) it can report a false inversion.
+//! An earlier version compared each normal with its reference normal rotated by the
+//! body's best-fit rotation; it stopped valid parachute shapes in the pipe.
 
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
@@ -80,15 +82,16 @@ pub enum MeshFault {
         /// The limit.
         limit: f64,
     },
-    /// A triangle's normal points inward relative to its co-rotated reference normal.
+    /// A triangle's normal opposes those of its neighbours (the surface folded over).
     #[error(
-        "triangle {triangle} is inverted (cosine {cosine:.3} between its normal and the \
-         co-rotated outward reference normal); lower G / raise K^1 or C_a, or refine the mesh"
+        "triangle {triangle} is inverted (cosine {cosine:.3} between its normal and a \
+         neighbour's): the membrane folded or crumpled; lower G / raise K^1 or C_a, refine \
+         the mesh, or reduce K^1 below the explicit-coupling limit"
     )]
     Inverted {
         /// Triangle index.
         triangle: usize,
-        /// Cosine between current and co-rotated reference unit normals (< 0).
+        /// Most negative cosine between its normal and a neighbour's.
         cosine: f64,
     },
 }
@@ -150,17 +153,27 @@ fn check_areas(mesh: &Mesh, reference: &Reference, limit: f64) -> Result<(), Mes
 }
 
 fn check_orientation(mesh: &Mesh, reference: &Reference) -> Result<(), MeshFault> {
-    let rotation = best_rotation(&reference.positions, &mesh.positions);
-    for (triangle, &[a, b, c]) in mesh.triangles.iter().enumerate() {
-        let p0 = |i: u32| reference.positions[i as usize];
-        let n0 = rotation * (p0(b) - p0(a)).cross(&(p0(c) - p0(a)));
-        let n = mesh.normal(triangle);
-        let cosine = n.dot(&n0) / (n.norm() * n0.norm());
-        if cosine < 0.0 {
-            return Err(MeshFault::Inverted { triangle, cosine });
+    // (number of neighbours it opposes, most negative cosine, triangle) of the worst one
+    let mut worst: Option<(usize, f64, usize)> = None;
+    for (triangle, neighbours) in reference.triangle_neighbours.iter().enumerate() {
+        let n = mesh.normal(triangle).normalize();
+        let mut opposed = 0;
+        let mut lowest = 1.0f64;
+        for &f in neighbours {
+            let cosine = n.dot(&mesh.normal(f as usize).normalize());
+            if cosine < 0.0 {
+                opposed += 1;
+            }
+            lowest = lowest.min(cosine);
+        }
+        if opposed > 0 && worst.is_none_or(|(k, _, _)| opposed > k) {
+            worst = Some((opposed, lowest, triangle));
         }
     }
-    Ok(())
+    match worst {
+        Some((_, cosine, triangle)) => Err(MeshFault::Inverted { triangle, cosine }),
+        None => Ok(()),
+    }
 }
 
 /// Rotation `R` minimising `Σ |R (x0_j − c0) − (x_j − c)|²` (Kabsch): with
