@@ -41,26 +41,30 @@ pub fn speed_limit(nu: f64) -> f64 {
 }
 
 /// Largest stable K¹ of the explicit membrane coupling (the step order of §2.4 moves the
-/// particles with u(t) and feeds back forces of r(t), so stiff membranes blow up), fitted to
-/// `examples/membrane_stability.rs` (`docs/data/membrane_stability.csv`).
-/// The probe stretches a sphere at rest by 5 % and bisects on K¹ for relaxation.
-/// With `coupling_velocity = "paper"`: `2.2e-3 · l0^1.24 · (1 − 1.1 μ)` for mean edge `l0`
-/// (measured 3.3e-3 at l0 = 1.44, μ = 0.05; 1.6e-3 at μ = 0.5; 1.4e-3 at l0 = 0.73).
-/// With `"streamed"`: `0.074 · l0^0.5` (measured 0.090–0.103 at l0 = 1.44 and
-/// 0.064–0.073 at l0 = 0.73 for μ = 0.05–0.5). Deformed membranes in shear can fail
-/// below these limits; the watchdog stops them.
+/// particles with u(t) and feeds back forces of r(t), so stiff membranes blow up), from
+/// `examples/membrane_stability.rs`: a sphere at rest stretched by 5 % is stable when the
+/// membrane energy still falls over the second half of an 8000-step run (a short-wave mode
+/// grows slowly under the decaying stretch; shorter runs overestimate the limit 8-fold for
+/// the paper's coupling, `docs/data/membrane_stability.csv` vs `membrane_stability_long.csv`).
+/// * `coupling_velocity = "paper"`: `2.6e-4 · l0^1.24 · (1 − 1.1 μ)` for mean edge `l0`
+///   (measured stable 3.79e-4, unstable 3.90e-4 at l0 = 1.44, μ = 0.1; the l0 and μ trends
+///   are those of the short runs).
+/// * `"streamed"`: `0.054 · l0^0.5` (measured stable 0.065, unstable 0.067 at l0 = 1.44,
+///   μ = 0.1; the l0 trend is that of the short runs).
+///
+/// Deformed membranes in shear can fail below these limits; the watchdog stops them.
 pub fn k1_limit(coupling: CouplingVelocity, nu: f64, mean_edge: f64) -> f64 {
     match coupling {
-        CouplingVelocity::Paper => 2.2e-3 * mean_edge.powf(1.24) * (1.0 - 1.1 * nu).max(0.0),
-        CouplingVelocity::Streamed => 0.074 * mean_edge.sqrt(),
+        CouplingVelocity::Paper => 2.6e-4 * mean_edge.powf(1.24) * (1.0 - 1.1 * nu).max(0.0),
+        CouplingVelocity::Streamed => 0.054 * mean_edge.sqrt(),
     }
 }
 
 /// The formula of [`k1_limit`], for messages.
 pub fn k1_limit_formula(coupling: CouplingVelocity) -> &'static str {
     match coupling {
-        CouplingVelocity::Paper => "2.2e-3·l0^1.24·(1 − 1.1·nu)",
-        CouplingVelocity::Streamed => "0.074·l0^0.5",
+        CouplingVelocity::Paper => "2.6e-4·l0^1.24·(1 − 1.1·nu)",
+        CouplingVelocity::Streamed => "0.054·l0^0.5",
     }
 }
 
