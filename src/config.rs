@@ -8,7 +8,7 @@
 //! | `scene` | `"shear"`, `"pipe"` or `"periodic"` | `"shear"` |
 //! | `domain` | `[Lx, Ly, Lz]` in Δx | shear `10R×5R×10R`; pipe `8R×4R×4R`; periodic `32³` |
 //! | `Re` | shear `ΓR²/ν`; pipe `H ū/ν` | shear 0.025; pipe 0.71 |
-//! | `nu` | viscosity μ_A (= ν, lattice units) | 0.5 |
+//! | `nu` | viscosity μ_A (= ν, lattice units); at most 0.75 periodic, 0.5 shear, 0.3 pipe | shear 0.3; pipe 0.2; periodic 0.5 |
 //! | `viscosity_ratio` | η = μ_B/μ_A | 1 |
 //! | `phase_field` | `"auto"` (on iff η ≠ 1), `"on"` (also as an output), `"off"` | `"auto"` |
 //! | `wall_velocity` | shear u_w (instead of `Re`) | from `Re` |
@@ -30,9 +30,30 @@ use crate::error::{Error, Result};
 use crate::grid::{Boundary, Grid};
 use serde::{Deserialize, Serialize};
 
-/// Largest stable viscosity μ of the scheme, measured by `examples/stability_probe.rs`
-/// (random noise in a periodic box: stable at 0.75, unstable at 0.775).
+/// Largest stable viscosity μ of the scheme in a periodic box, measured by
+/// `examples/stability_probe.rs` (random noise: stable at 0.75, unstable at 0.775).
 pub const NU_MAX: f64 = 0.75;
+
+/// Largest stable μ with walls, where the one-sided wall differences are stiffer: between
+/// two walls (shear: stable at 0.5 over 9600 steps, unstable at 0.6) and in the square duct
+/// with its corners (stable at 0.3 over 24 000 steps, unstable at 0.35 after 2100).
+/// Measured with `capsule-lbm run` on 8×4×16 shear and 8×16×16 pipe scenes without a body.
+pub fn nu_max(kind: SceneKind) -> f64 {
+    match kind {
+        SceneKind::Periodic => NU_MAX,
+        SceneKind::Shear => 0.5,
+        SceneKind::Pipe => 0.3,
+    }
+}
+
+/// Default μ of a scene kind: below the walled limits with a margin.
+fn default_nu(kind: SceneKind) -> f64 {
+    match kind {
+        SceneKind::Periodic => 0.5,
+        SceneKind::Shear => 0.3,
+        SceneKind::Pipe => 0.2,
+    }
+}
 
 /// Largest speed |u| the scheme stays stable at for viscosity `nu`, a conservative fit
 /// `0.1 + 0.5μ` below the measured limits (uniform stream + noise, `examples/stability_probe.rs`).
@@ -297,8 +318,9 @@ impl Scene {
     pub fn resolve(config: SceneConfig) -> Result<Scene> {
         let c = &config;
         let kind = c.scene;
-        let nu = check("nu", c.nu.unwrap_or(0.5), 0.0, NU_MAX, true)?;
-        let eta = check("viscosity_ratio", c.viscosity_ratio.unwrap_or(1.0), 0.0, NU_MAX / nu, true)?;
+        let nu_limit = nu_max(kind);
+        let nu = check("nu", c.nu.unwrap_or(default_nu(kind)), 0.0, nu_limit, true)?;
+        let eta = check("viscosity_ratio", c.viscosity_ratio.unwrap_or(1.0), 0.0, nu_limit / nu, true)?;
         let phase_field = match (c.phase_field, eta == 1.0) {
             (PhaseMode::Off, false) => {
                 return Err(Error::invalid(format!(
