@@ -48,20 +48,6 @@ def mesh_area_volume(v, t):
 
 # --- the embedded default and the physics seen through the module ---------------------------
 
-# Core defects found by these tests (outside the Python shell; remove a marker when fixed —
-# strict, so the test fails as XPASS once the defect is gone).
-DEFAULT_REFUSED = pytest.mark.xfail(
-    strict=True, raises=ValueError,
-    reason="core: the embedded default scene (R 6, G 0.075, Re 0.1, nu 0.5: K1 = 5.6e-2) is refused by "
-           "the pre-flight K1 limit of main 8f823c7 (1.6e-3); src/config.rs must change one of them")
-SNAPSHOT_BROKEN = pytest.mark.xfail(
-    strict=True, raises=ValueError,
-    reason="core: Simulation::restore cannot read Simulation::snapshot bytes (postcard + "
-           "#[serde(skip_serializing_if)] on SceneConfig fields: 'Found an Option discriminant that "
-           "wasn't 0 or 1'); src/config.rs / src/sim.rs must store the config without skipped fields")
-
-
-@DEFAULT_REFUSED
 def test_embedded_default_runs_and_deforms():
     sim = Simulation()
     assert sim.scene["config"]["radius"] == json.loads(capsule_lbm.EMBEDDED_DEFAULT_SCENE)["radius"]
@@ -211,7 +197,6 @@ def test_step_by_step_equals_fmu(tmp_path):
 
 # --- state ------------------------------------------------------------------------------------
 
-@SNAPSHOT_BROKEN
 def test_state_round_trip_continues_bit_identically():
     a = Simulation(SMALL)
     a.step(DT)
