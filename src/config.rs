@@ -8,7 +8,7 @@
 //! | `scene` | `"shear"`, `"pipe"` or `"periodic"` | `"shear"` |
 //! | `domain` | `[Lx, Ly, Lz]` in Δx | shear `10R×5R×10R`; pipe `8R×4R×4R`; periodic `32³` |
 //! | `Re` | shear `ΓR²/ν`; pipe `H ū/ν` | shear 0.025; pipe 0.71 |
-//! | `nu` | viscosity μ_A (= ν, lattice units); at most 0.75 periodic, 0.5 shear, 0.3 pipe | shear 0.3; pipe 0.2; periodic 0.5 |
+//! | `nu` | viscosity μ_A (= ν, lattice units); at most 0.75 periodic, 0.4 shear, 0.3 pipe | shear 0.3; pipe 0.2; periodic 0.5 |
 //! | `viscosity_ratio` | η = μ_B/μ_A | 1 |
 //! | `phase_field` | `"auto"` (on iff η ≠ 1), `"on"` (also as an output), `"off"` | `"auto"` |
 //! | `wall_velocity` | shear u_w (instead of `Re`) | from `Re` |
@@ -35,13 +35,15 @@ use serde::{Deserialize, Serialize};
 pub const NU_MAX: f64 = 0.75;
 
 /// Largest stable μ with walls, where the one-sided wall differences are stiffer: between
-/// two walls (shear: stable at 0.5 over 9600 steps, unstable at 0.6) and in the square duct
-/// with its corners (stable at 0.3 over 24 000 steps, unstable at 0.35 after 2100).
-/// Measured with `capsule-lbm run` on 8×4×16 shear and 8×16×16 pipe scenes without a body.
+/// two walls (shear without a body: stable at 0.5 over 9600 steps, unstable at 0.6; with a
+/// capsule, stopped next to the wall at 0.5 after ≈ 460 steps, `docs/data/stability_map.csv`,
+/// so 0.4) and in the square duct with its corners (stable at 0.3 over 24 000 steps,
+/// unstable at 0.35 after 2100). Measured with `capsule-lbm run` on 8×4×16 shear and
+/// 8×16×16 pipe scenes.
 pub fn nu_max(kind: SceneKind) -> f64 {
     match kind {
         SceneKind::Periodic => NU_MAX,
-        SceneKind::Shear => 0.5,
+        SceneKind::Shear => 0.4,
         SceneKind::Pipe => 0.3,
     }
 }

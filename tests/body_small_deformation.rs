@@ -3,30 +3,22 @@
 //! `effective_moduli` (docs/membrane.md), within 15 %; inclination close to π/4.
 //!
 //! Parameters (printed by the test): R = 6 at mesh level 3 (the paper's 258 vertices),
-//! ν = 0.02, K¹ = 3e-4, so Re = K¹RG/ν² = 4.5 G (Stokes regime) and the walls move at
-//! u_w = ReνL_z/(2R²). K¹ is 9 % of the pre-flight limit 3.4e-3 because the pre-flight limit
-//! is not stable over long runs (see `tests/body_stability.rs`, `k1_limit_holds_for_long_runs`:
-//! at 0.2 of it the energy grows after ≈ 3500 steps).
-//! The cost is set by two time scales in lattice steps, both independent of G: the Couette
-//! start-up, L_z²/(4π²ν) per e-fold (1640 steps at L_z = 36), and the capsule's
-//! viscous-elastic time νR/G_s (≈ 870 steps). Steady is declared when D changes by less than
-//! 0.3 % over 1000 steps.
+//! ν = 0.2, K¹ = 0.02 (a third of the streamed coupling's limit 0.065), so
+//! Re = K¹RG/ν² = 3 G (Stokes regime). The cost is set by two time scales in lattice steps,
+//! both independent of G: the Couette start-up, L_z²/(4π²ν) per e-fold (290 steps at
+//! L_z = 48), and the capsule's viscous-elastic time νR/G_s (≈ 130 steps). Steady is
+//! declared when D changes by less than 0.3 % over 1000 steps.
 //!
-//! CI: `cargo test --release --test body_small_deformation -- --nocapture` (domain 36×24×36, G = 0.01).
-//! Both G: `cargo test --release --test body_small_deformation -- --ignored --nocapture two_g`.
-//! Full (domain 48×30×48, confinement 2R/L_z = 0.25). CURRENTLY FAILS: at G = 0.005 D
-//! reaches 0.0206 at step 11000 (still rising; theory 0.0214), then the membrane crumples
-//! (A/A0 1.0004 → 1.038, D → 0.005) and the watchdog stops it at step 18273, although K1 is
-//! only 9 % of the pre-flight limit. See the report of issue 3.
-//! `cargo test --release --test body_small_deformation -- --ignored --nocapture full_domain`
+//! CI: `cargo test --release --test body_small_deformation -- --nocapture` (domain 48×24×48, G = 0.01).
+//! Both G and a wider domain: `cargo test --release --test body_small_deformation -- --ignored --nocapture`.
 
 use capsule_lbm::membrane::{effective_moduli, taylor_small_deformation};
 use capsule_lbm::Simulation;
 use std::f64::consts::FRAC_PI_4;
 
 const R: f64 = 6.0;
-const NU: f64 = 0.02;
-const K1: f64 = 3e-4;
+const NU: f64 = 0.2;
+const K1: f64 = 0.02;
 
 struct Result {
     g: f64,
@@ -105,26 +97,24 @@ fn check(results: &[Result]) {
     assert!((q - 1.0).abs() < 0.05, "D not linear in G: {q}");
 }
 
-/// CI: one G (≈ 100 s on 2 busy cores). Measured: D = 0.04673 vs theory 0.04283 (+9.1 %),
-/// inclination 0.746 (π/4 − 0.040), steady at 10400 steps.
+/// CI: one G.
 #[test]
 fn steady_deformation_matches_small_deformation_theory() {
-    let r = steady(0.01, [36, 24, 36], 12_000);
+    let r = steady(0.01, [48, 24, 48], 8_000);
     check_one(&r);
 }
 
-/// Both G on the CI domain (≈ 200 s). Measured: D/G = 4.638 (G = 0.005) and 4.673
-/// (G = 0.01) against 4.283: +8.3 %, +9.1 %; linearity ratio 1.007.
+/// Both G on the CI domain.
 #[test]
 #[ignore]
 fn steady_deformation_two_g() {
-    let r: Vec<_> = [0.005, 0.01].iter().map(|&g| steady(g, [36, 24, 36], 12_000)).collect();
+    let r: Vec<_> = [0.005, 0.01].iter().map(|&g| steady(g, [48, 24, 48], 8_000)).collect();
     check(&r);
 }
 
 #[test]
 #[ignore]
 fn steady_deformation_matches_small_deformation_theory_full_domain() {
-    let r: Vec<_> = [0.005, 0.01].iter().map(|&g| steady(g, [48, 30, 48], 20_000)).collect();
+    let r: Vec<_> = [0.005, 0.01].iter().map(|&g| steady(g, [60, 30, 60], 10_000)).collect();
     check(&r);
 }
