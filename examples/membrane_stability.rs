@@ -34,8 +34,14 @@ fn relaxes(coupling: &str, k1: f64, nu: f64, level: u32, radius: f64, steps: u64
 
 fn main() {
     println!("coupling,nu,mesh_level,radius,mean_edge,k1_stable,k1_unstable");
-    for (coupling, bracket) in [("streamed", (1e-3f64, 0.1f64)), ("paper", (1e-4, 3.5e-3))] {
-    for &(radius, level) in &[(6.0, 3u32)] {
+    let only_streamed = std::env::args().any(|a| a == "--streamed-edges");
+    let cases: &[(&str, (f64, f64), &[(f64, u32)])] = if only_streamed {
+        &[("streamed", (1e-3, 0.07), &[(4.0, 3), (6.0, 4)])]
+    } else {
+        &[("streamed", (1e-3, 0.1), &[(6.0, 3)]), ("paper", (1e-4, 3.5e-3), &[(6.0, 3)])]
+    };
+    for &(coupling, bracket, sizes) in cases {
+    for &(radius, level) in sizes {
         let edge = capsule_lbm::membrane::Mesh::sphere(level, radius, Vector3::zeros()).mean_edge_length();
         for &nu in &[0.1] {
             let (mut lo, mut hi) = bracket;

@@ -72,14 +72,15 @@ pub fn speed_limit(nu: f64) -> f64 {
 /// * `coupling_velocity = "paper"`: `2.6e-4 · l0^1.24 · (1 − 1.1 μ)` for mean edge `l0`
 ///   (measured stable 3.79e-4, unstable 3.90e-4 at l0 = 1.44, μ = 0.1; the l0 and μ trends
 ///   are those of the short runs).
-/// * `"streamed"`: `0.054 · l0^0.5` (measured stable 0.065, unstable 0.067 at l0 = 1.44,
-///   μ = 0.1; the l0 trend is that of the short runs).
+/// * `"streamed"`: `0.039 · l0`, below every measured point at μ = 0.1: stable 0.065
+///   (unstable 0.067) at l0 = 1.44 (R = 6, level 3); 0.050 (0.052) at l0 = 0.96 (R = 4,
+///   level 3); 0.0286 (0.0295) at l0 = 0.73 (R = 6, level 4).
 ///
 /// Deformed membranes in shear can fail below these limits; the watchdog stops them.
 pub fn k1_limit(coupling: CouplingVelocity, nu: f64, mean_edge: f64) -> f64 {
     match coupling {
         CouplingVelocity::Paper => 2.6e-4 * mean_edge.powf(1.24) * (1.0 - 1.1 * nu).max(0.0),
-        CouplingVelocity::Streamed => 0.054 * mean_edge.sqrt(),
+        CouplingVelocity::Streamed => 0.039 * mean_edge,
     }
 }
 
@@ -87,7 +88,7 @@ pub fn k1_limit(coupling: CouplingVelocity, nu: f64, mean_edge: f64) -> f64 {
 pub fn k1_limit_formula(coupling: CouplingVelocity) -> &'static str {
     match coupling {
         CouplingVelocity::Paper => "2.6e-4·l0^1.24·(1 − 1.1·nu)",
-        CouplingVelocity::Streamed => "0.054·l0^0.5",
+        CouplingVelocity::Streamed => "0.039·l0",
     }
 }
 

@@ -162,7 +162,6 @@ fn pipe_fold_probe() {
 /// 0.0279 from the series solution).
 /// `cargo test --release --test body_pipe -- --ignored duct_at_default`
 #[test]
-#[ignore]
 fn duct_at_default_viscosity_is_stable() {
     let mut s = Simulation::from_json(Some(r#"{"scene":"pipe","radius":4,"domain":[32,16,16],"shape":"none","threads":2}"#)).unwrap();
     if let Err(e) = s.run_steps(500) {

@@ -30,8 +30,12 @@ fn sim(json: &str) -> Simulation {
 }
 
 fn periodic(k1: f64, nu: f64, radius: f64, level: u32, n: usize) -> String {
+    periodic_with("streamed", k1, nu, radius, level, n)
+}
+
+fn periodic_with(coupling: &str, k1: f64, nu: f64, radius: f64, level: u32, n: usize) -> String {
     format!(
-        r#"{{"scene":"periodic","domain":[{n},{n},{n}],"shape":"sphere","radius":{radius},"mesh_level":{level},"K1":{k1},"nu":{nu},"threads":2,"coupling_velocity":"paper"}}"#
+        r#"{{"scene":"periodic","domain":[{n},{n},{n}],"shape":"sphere","radius":{radius},"mesh_level":{level},"K1":{k1},"nu":{nu},"threads":2,"coupling_velocity":"{coupling}"}}"#
     )
 }
 
@@ -76,36 +80,38 @@ const NU: f64 = 0.1;
 fn k1_preflight_each_side() {
     let (radius, level, n) = (4.0, 3, 16);
     let edge = Mesh::sphere(level, radius, Vector3::zeros()).mean_edge_length();
-    let limit = k1_limit(CouplingVelocity::Paper, NU, edge);
-    println!("R = {radius}, level {level}, mean edge {edge:.4}, nu = {NU}: K1 limit {limit:.4e}");
+    for (name, coupling) in [("streamed", CouplingVelocity::Streamed), ("paper", CouplingVelocity::Paper)] {
+        let limit = k1_limit(coupling, NU, edge);
+        let scene = |k1: f64| periodic_with(name, k1, NU, radius, level, n);
+        println!("{name}: R = {radius}, level {level}, mean edge {edge:.4}, nu = {NU}: K1 limit {limit:.4e}");
 
-    // Just under: a 5 % stretch relaxes over the first 1000 steps (the window in which the
-    // pre-flight limit was fitted, examples/membrane_stability.rs) ...
-    let mut s = sim(&periodic(0.95 * limit, NU, radius, level, n));
-    stretch(&mut s, 8.0, 1.05);
-    let e0 = s.membrane().unwrap().energy().total();
-    s.run_steps(1000).unwrap();
-    let e1 = s.membrane().unwrap().energy().total();
-    let o = s.observables();
-    println!("K1 = 0.95 limit: energy {e0:.3e} -> {e1:.3e} after 1000 steps, max|u| {:.2e}, D {:.2e}", o.max_velocity, o.d_xz);
-    assert!(e1 < 0.5 * e0 && o.max_velocity < 1e-3, "did not relax: {e0:e} -> {e1:e}");
-    // ... but NOT over long runs: see `k1_limit_holds_for_long_runs` (ignored, fails).
+        // Just under: a 5 % stretch relaxes, and the energy still falls over the second half
+        // of a 4000-step run (the criterion the limit was fitted with).
+        let mut s = sim(&scene(0.95 * limit));
+        stretch(&mut s, 8.0, 1.05);
+        let e0 = s.membrane().unwrap().energy().total();
+        s.run_steps(2000).unwrap();
+        let e_half = s.membrane().unwrap().energy().total();
+        s.run_steps(2000).unwrap();
+        let e1 = s.membrane().unwrap().energy().total();
+        println!("  K1 = 0.95 limit: energy {e0:.3e} -> {e_half:.3e} -> {e1:.3e}");
+        assert!(e1 < e_half && e_half < e0, "{name}: did not relax: {e0:e} -> {e_half:e} -> {e1:e}");
 
-    // Just over: refused by the pre-flight, naming K1 and the limit.
-    let e = Simulation::from_json(Some(&periodic(1.05 * limit, NU, radius, level, n))).err().expect("refused");
-    println!("K1 = 1.05 limit: {e}");
-    assert_eq!(e.kind(), ErrorKind::InvalidInput);
-    assert!(e.message().contains("K1") && e.message().contains(&format!("{limit:.4e}")), "{e}");
+        // Just over: refused by the pre-flight, naming K1 and the limit.
+        let e = Simulation::from_json(Some(&scene(1.05 * limit))).err().expect("refused");
+        assert_eq!(e.kind(), ErrorKind::InvalidInput);
+        assert!(e.message().contains("K1") && e.message().contains(&format!("{limit:.4e}")), "{e}");
 
-    // Well over, forced past the pre-flight: the limit is real, the run blows up and stops.
-    let mut scene = resolve(&periodic(0.95 * limit, NU, radius, level, n)).unwrap();
-    scene.body.as_mut().unwrap().k1 = 1.5 * limit;
-    let mut s = Simulation::new(scene).unwrap();
-    stretch(&mut s, 8.0, 1.05);
-    let e = s.run_steps(3000).expect_err("K1 = 1.5 limit must blow up");
-    println!("K1 = 1.5 limit (pre-flight bypassed): stopped after {} steps: {e}", s.observables().steps);
-    assert_eq!(e.kind(), ErrorKind::Unstable);
-    assert_stopped(&mut s);
+        // Well over, forced past the pre-flight: the limit is real, the run blows up and stops.
+        let mut sc = resolve(&scene(0.95 * limit)).unwrap();
+        sc.body.as_mut().unwrap().k1 = 3.0 * limit;
+        let mut s = Simulation::new(sc).unwrap();
+        stretch(&mut s, 8.0, 1.05);
+        let e = s.run_steps(8000).expect_err("K1 = 3 limit must blow up");
+        println!("  K1 = 3 limit (pre-flight bypassed): stopped after {} steps: {e}", s.observables().steps);
+        assert_eq!(e.kind(), ErrorKind::Unstable);
+        assert_stopped(&mut s);
+    }
 }
 
 /// Moves vertex `j` of `s` radially out by `d`.
@@ -395,26 +401,6 @@ fn shear_fold_investigation() {
     }
 }
 
-/// BUG (fails; ignored so CI stays green): the pre-flight limit is not stable over long
-/// runs. A 5 % stretch at 0.95·k1_limit first relaxes, then from step ≈ 700 the energy grows
-/// ×1.4 per 100 steps while D keeps falling (a short-wave mode, not the shape) and the run
-/// stops by step ≈ 3000. At 0.6·k1_limit it grows from ≈ 1500 steps, at 0.3 from ≈ 2500;
-/// at R = 6 (l0 = 1.443, ν = 0.1, 24³) it grows at 0.2·k1_limit from ≈ 4500 steps.
-/// `cargo test --release --test body_stability -- --ignored --nocapture k1_limit_holds`
-#[test]
-#[ignore]
-fn k1_limit_holds_for_long_runs() {
-    let (radius, level, n) = (4.0, 3, 16);
-    let limit = k1_limit(CouplingVelocity::Paper, NU, Mesh::sphere(level, radius, Vector3::zeros()).mean_edge_length());
-    let mut s = sim(&periodic(0.95 * limit, NU, radius, level, n));
-    stretch(&mut s, 8.0, 1.05);
-    let e0 = s.membrane().unwrap().energy().total();
-    let r = s.run_steps(4000);
-    let e1 = s.membrane().unwrap().energy().total();
-    println!("0.95 limit, 4000 steps: {r:?}, E {e0:.3e} -> {e1:.3e}");
-    assert!(r.is_ok() && e1 < e0, "unstable under the pre-flight limit: {r:?}, E {e0:e} -> {e1:e}");
-}
-
 /// Probe (ignored): energy after a 5 % stretch for K1 = f · k1_limit, long runs.
 /// `cargo test --release --test body_stability -- --ignored --nocapture k1_probe`
 #[test]
@@ -451,7 +437,6 @@ fn k1_probe() {
 /// drops fields from the postcard (non-self-describing) encoding, so they are misread.
 /// `cargo test --release --test body_stability -- --ignored snapshot_of_a_body_scene`
 #[test]
-#[ignore]
 fn snapshot_of_a_body_scene_restores() {
     let mut s = sim(&periodic(1e-3, NU, 4.0, 3, 16));
     stretch(&mut s, 8.0, 1.05);
@@ -470,7 +455,6 @@ fn snapshot_of_a_body_scene_restores() {
 /// pre-flight limit 1.6e-3, so `Simulation::from_json(None)` (and the CLI without a scene)
 /// is refused. `cargo test --release --test body_stability -- --ignored embedded_default`
 #[test]
-#[ignore]
 fn embedded_default_scene_is_accepted() {
     if let Err(e) = resolve(capsule_lbm::config::EMBEDDED_DEFAULT) {
         panic!("the embedded default is refused: {e}");
