@@ -381,23 +381,31 @@ def test_wrong_guid_is_refused(unzipdir, md):
         Instance(unzipdir, md, guid="{00000000-0000-0000-0000-000000000000}")
 
 
-def test_trace_path_opens_a_trace_or_names_the_parameter(unzipdir, md, tmp_path):
-    """trace_path: the trace is opened at the end of initialization and closed at fmi2Terminate;
-    while tracing is not built in, initialization fails naming `trace_path`."""
-    path = tmp_path / "run.mcap"
+def test_trace_recorded_through_the_fmu_reads_and_replays(unzipdir, md, tmp_path):
+    """trace_path: the trace opens at the end of initialization and closes at fmi2Terminate.
+    The official mcap reader reads it with CRC validation, every message validates against the
+    schema stored in the file, and the CLI replays it bit for bit, input change included."""
+    import json, subprocess
+    import jsonschema
+    from mcap.reader import make_reader
+    path = tmp_path / "fmu.mcap"
     i = Instance(unzipdir, md)
-    i.slave.setupExperiment(startTime=0.0)
-    i.slave.enterInitializationMode()
-    i.set(**dict(TINY, trace_path=str(path)))
-    try:
-        i.slave.exitInitializationMode()
-    except FMICallException:
-        assert any("`trace_path`" in m and str(path) in m for m in i.errors()), i.errors()
-        i.close(terminate=False)
-    else:
+    i.init(**dict(TINY, trace_path=str(path)))
+    for k in range(4):
+        if k == 2:
+            i.set(wall_velocity=0.5)
         i.step(0.05)
-        i.close()
-        assert path.stat().st_size > 0
+    i.close()
+    with open(path, "rb") as f:
+        reader = make_reader(f, validate_crcs=True)
+        summary = reader.get_summary()
+        counts = {c.topic: summary.statistics.channel_message_counts[c.id] for c in summary.channels.values()}
+        for schema, channel, message in reader.iter_messages():
+            jsonschema.validate(json.loads(message.data), json.loads(schema.data))
+    assert counts["/outputs"] == 4 and counts["/scene"] == 1, counts
+    binary = ROOT / "target" / "release" / "capsule-lbm"
+    r = subprocess.run([str(binary), "replay", str(path), "--threads", "1"], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stdout + r.stderr
 
 
 # ---- repeated loading ----------------------------------------------------------------------------
