@@ -1,0 +1,67 @@
+//! Stability map at R = 6 (level 3), Re = 0.1, shear: each (G, nu) runs `steps` lattice steps
+//! (default 600) and is marked stable, stopped by the watchdog (with its message) or refused
+//! by the pre-flight. A refused point is run again with the pre-flight bypassed
+//! (CAPSULE_NO_PREFLIGHT) to show whether the refusal was needed.
+//!
+//! `cargo run --release --example stability_map [-- steps=600]`
+//! Writes docs/data/stability_map.csv.
+
+#[path = "common.rs"]
+mod common;
+use capsule_lbm::Simulation;
+use common::*;
+use std::time::Instant;
+
+fn trial(json: &str, steps: u64) -> (String, String, f64, f64, f64) {
+    let t0 = Instant::now();
+    let sc = match scene(json) {
+        Ok(s) => s,
+        Err(e) => return ("refused".into(), e.to_string(), f64::NAN, f64::NAN, 0.0),
+    };
+    let mut sim = match Simulation::new(sc) {
+        Ok(s) => s,
+        Err(e) => return ("watchdog".into(), e.to_string(), f64::NAN, f64::NAN, t0.elapsed().as_secs_f64()),
+    };
+    let r = sim.run_steps(steps);
+    let o = *sim.observables();
+    let w = t0.elapsed().as_secs_f64();
+    match r {
+        Ok(()) => ("stable".into(), String::new(), o.d_xz, o.area, w),
+        Err(e) => ("watchdog".into(), e.to_string(), o.d_xz, o.steps as f64, w),
+    }
+}
+
+fn main() {
+    let steps: u64 = arg("steps").map_or(600, |s| s.parse().unwrap());
+    let gs = [0.005, 0.01, 0.02, 0.05, 0.1];
+    let nus = [0.05, 0.2, 0.5];
+    let mut w = create("docs/data/stability_map.csv");
+    use std::io::Write;
+    writeln!(w, "G,nu,K1,k1_limit,verdict,verdict_without_preflight,d_xz_end,area_or_fail_step,wall_s,message").unwrap();
+    let edge = capsule_lbm::membrane::Mesh::sphere(3, 6.0, nalgebra::Vector3::zeros()).mean_edge_length();
+    for &nu in &nus {
+        for &g in &gs {
+            let k1 = 0.1 * nu * nu / (6.0 * g);
+            let lim = capsule_lbm::config::k1_limit(Default::default(), nu, edge);
+            let json = format!(r#"{{"scene":"shear","radius":6,"G":{g},"Re":0.1,"nu":{nu}}}"#);
+            let (v, msg, d, a, ws) = trial(&json, steps);
+            let (v2, msg2, d2, a2, ws2) = if v == "refused" {
+                unsafe { std::env::set_var("CAPSULE_NO_PREFLIGHT", "1") };
+                let r = trial(&json, steps);
+                unsafe { std::env::remove_var("CAPSULE_NO_PREFLIGHT") };
+                r
+            } else {
+                (v.clone(), String::new(), d, a, ws)
+            };
+            let message = if msg2.is_empty() { msg } else { format!("{msg} | without pre-flight: {msg2}") };
+            let line = format!(
+                "{g},{nu},{k1:.4e},{lim:.4e},{v},{v2},{d2:.5},{a2:.5},{:.1},\"{}\"",
+                ws + ws2,
+                message.replace('"', "'")
+            );
+            eprintln!("{line}");
+            writeln!(w, "{line}").unwrap();
+            w.flush().unwrap();
+        }
+    }
+}
