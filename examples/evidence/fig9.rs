@@ -1,5 +1,6 @@
 //! Fig. 9 and Fig. 10 analogue: D_xz(t*), A/A0, V/V0 of a sphere in shear for
 //! G = 0.0375, 0.075, 0.15, 0.3 (R = 6, level 3, Re = 0.1, nu = 0.2), one G at a second Re,
+//! G = 0.01 for the small-deformation slope,
 //! and the steady cut of the membrane by the plane y = L_y/2.
 //!
 //! `cargo run --release --example fig9` (all cases), or `... -- cases=G0.3,G0.075_Re0.05`
@@ -14,6 +15,7 @@ fn main() {
     let t_end: f64 = arg("t_end").map_or(4.0, |s| s.parse().unwrap());
     let nu: f64 = arg("nu").map_or(0.2, |s| s.parse().unwrap());
     let all: Vec<(String, f64, f64)> = vec![
+        ("G0.01".into(), 0.01, 0.1),
         ("G0.0375".into(), 0.0375, 0.1),
         ("G0.075".into(), 0.075, 0.1),
         ("G0.15".into(), 0.15, 0.1),

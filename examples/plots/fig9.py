@@ -49,3 +49,17 @@ for a, c in zip(ax[0], cases):
 fig.tight_layout()
 fig.savefig("docs/fig10_shapes.png", dpi=110)
 print("wrote docs/fig9_dxz.png docs/fig10_shapes.png")
+
+# Table: D, A/A0, V/V0 at t* = 1, 2, 3, 4 per case, with D/G and the linear theory.
+with open("docs/data/fig9_table.csv", "w") as f:
+    f.write("case,G,Re,Ca,D_BBR_linear,t,D,D_over_G,D_over_BBR,area,volume\n")
+    for case, rs in series.items():
+        s = summary[case]
+        for tt in (1.0, 2.0, 3.0, 4.0):
+            r = min(rs, key=lambda r: abs(float(r["t"]) - tt))
+            if abs(float(r["t"]) - tt) > 0.03:
+                continue
+            d = float(r["d_xz"])
+            f.write(f"{case},{s['G']},{s['Re']},{float(s['Ca']):.4f},{float(s['D_small_theory']):.4f},{tt},{d:.4f},"
+                    f"{d/float(s['G']):.3f},{d/float(s['D_small_theory']):.3f},{float(r['area']):.4f},{float(r['volume']):.4f}\n")
+print(open("docs/data/fig9_table.csv").read())
