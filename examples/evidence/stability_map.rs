@@ -3,7 +3,8 @@
 //! by the pre-flight. A refused point is run again with the pre-flight bypassed
 //! (CAPSULE_NO_PREFLIGHT) to show whether the refusal was needed.
 //!
-//! `cargo run --release --example stability_map [-- steps=600]`
+//! `cargo run --release --example stability_map [-- steps=600]`;
+//! `... -- controls=1 steps=1000` runs the fluid-only controls instead.
 //! Writes docs/data/stability_map.csv.
 
 #[path = "common.rs"]
@@ -31,8 +32,40 @@ fn trial(json: &str, steps: u64) -> (String, String, f64, f64, f64) {
     }
 }
 
+/// Fluid-only controls: the same shear drive without a body, to separate fluid/wall failures
+/// from membrane failures (`-- controls=1`, writes docs/data/stability_controls.csv).
+fn controls(steps: u64) {
+    let mut w = create("docs/data/stability_controls.csv");
+    use std::io::Write;
+    writeln!(w, "nu,Re,shape,steps,verdict,max_velocity,wall_velocity,wall_s,message").unwrap();
+    for &nu in &[0.2, 0.3, 0.4, 0.45, 0.5] {
+        for shape in ["none", "sphere"] {
+            let body = if shape == "none" { r#""shape":"none""#.to_string() } else { r#""shape":"sphere","G":0.1"#.to_string() };
+            let json = format!(r#"{{"scene":"shear","radius":6,"Re":0.1,"nu":{nu},{body}}}"#);
+            let t0 = Instant::now();
+            let mut sim = Simulation::new(scene(&json).expect("scene")).expect("sim");
+            let r = sim.run_steps(steps);
+            let o = *sim.observables();
+            let (v, m) = match r {
+                Ok(()) => ("stable", String::new()),
+                Err(e) => ("watchdog", e.to_string()),
+            };
+            let line = format!(
+                "{nu},0.1,{shape},{},{v},{:.5},{:.5},{:.1},\"{}\"",
+                o.steps, o.max_velocity, sim.scene().wall_velocity, t0.elapsed().as_secs_f64(), m.replace('"', "'")
+            );
+            eprintln!("{line}");
+            writeln!(w, "{line}").unwrap();
+            w.flush().unwrap();
+        }
+    }
+}
+
 fn main() {
     let steps: u64 = arg("steps").map_or(600, |s| s.parse().unwrap());
+    if arg("controls").is_some() {
+        return controls(steps);
+    }
     let gs = [0.005, 0.01, 0.02, 0.05, 0.1];
     let nus = [0.05, 0.2, 0.5];
     let mut w = create("docs/data/stability_map.csv");
