@@ -1,5 +1,5 @@
 //! Fig. 9 and Fig. 10 analogue: D_xz(t*), A/A0, V/V0 of a sphere in shear for
-//! G = 0.0375, 0.075, 0.15, 0.3 (R = 6, level 3, Re = 0.1, nu = 0.2), one G at a second Re,
+//! G = 0.0375, 0.075, 0.15, 0.3 (R = 6, level 3, Re = 0.1, nu = 0.2), G = 0.075 also at Re = 0.05 and 0.025 (the paper's),
 //! G = 0.01 for the small-deformation slope,
 //! and the steady cut of the membrane by the plane y = L_y/2.
 //!
@@ -21,6 +21,7 @@ fn main() {
         ("G0.15".into(), 0.15, 0.1),
         ("G0.3".into(), 0.3, 0.1),
         ("G0.075_Re0.05".into(), 0.075, 0.05),
+        ("G0.075_Re0.025".into(), 0.075, 0.025),
     ];
     let pick = arg("cases");
     let (series_p, summary_p, cut_p) = ("docs/data/fig9_series.csv", "docs/data/fig9_summary.csv", "docs/data/fig10_cut.csv");
