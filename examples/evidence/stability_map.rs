@@ -66,14 +66,23 @@ fn main() {
     if arg("controls").is_some() {
         return controls(steps);
     }
+    // `points=G:nu,...` reruns chosen points (e.g. longer) into docs/data/stability_map_points.csv.
+    let points: Option<Vec<(f64, f64)>> = arg("points").map(|p| {
+        p.split(',').map(|s| { let (g, n) = s.split_once(':').unwrap(); (g.parse().unwrap(), n.parse().unwrap()) }).collect()
+    });
     let gs = [0.005, 0.01, 0.02, 0.05, 0.1];
     let nus = [0.05, 0.2, 0.5];
-    let mut w = create("docs/data/stability_map.csv");
+    let grid: Vec<(f64, f64)> = match &points {
+        Some(p) => p.clone(),
+        None => nus.iter().flat_map(|&n| gs.iter().map(move |&g| (g, n))).collect(),
+    };
+    let out = if points.is_some() { "docs/data/stability_map_points.csv" } else { "docs/data/stability_map.csv" };
+    let mut w = create(out);
     use std::io::Write;
-    writeln!(w, "G,nu,K1,k1_limit,verdict,verdict_without_preflight,d_xz_end,area_or_fail_step,wall_s,message").unwrap();
+    writeln!(w, "G,nu,K1,k1_limit,steps,verdict,verdict_without_preflight,d_xz_end,area_or_fail_step,wall_s,message").unwrap();
     let edge = capsule_lbm::membrane::Mesh::sphere(3, 6.0, nalgebra::Vector3::zeros()).mean_edge_length();
-    for &nu in &nus {
-        for &g in &gs {
+    for &(g, nu) in &grid {
+        {
             let k1 = 0.1 * nu * nu / (6.0 * g);
             let lim = capsule_lbm::config::k1_limit(Default::default(), nu, edge);
             let json = format!(r#"{{"scene":"shear","radius":6,"G":{g},"Re":0.1,"nu":{nu}}}"#);
@@ -88,7 +97,7 @@ fn main() {
             };
             let message = if msg2.is_empty() { msg } else { format!("{msg} | without pre-flight: {msg2}") };
             let line = format!(
-                "{g},{nu},{k1:.4e},{lim:.4e},{v},{v2},{d2:.5},{a2:.5},{:.1},\"{}\"",
+                "{g},{nu},{k1:.4e},{lim:.4e},{steps},{v},{v2},{d2:.5},{a2:.5},{:.1},\"{}\"",
                 ws + ws2,
                 message.replace('"', "'")
             );
