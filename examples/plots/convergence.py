@@ -16,8 +16,10 @@ for r in csv.DictReader(open("docs/data/convergence_series.csv")):
         vol[r["case"]] = float(r["volume"])
 for r in rs:
     r["R"] = float(r["R"]); r["nu"] = float(r["nu"]); r["wall"] = float(r["wall_s"])
-    r["D2"] = float(r["D_t2"]); r["D3"] = float(r["D_t3"])
+    r["D2"] = float(r["D_t2"]); r["D3"] = float(r["D_t3"]) if float(r["t_end"]) > 2.99 else float("nan")
+    r["wall"] = r["wall"] * 3.0 / float(r["t_end"])  # wall time to t* = 3 (scaled where the run stopped earlier)
 finest = max(rs, key=lambda r: (r["R"], -r["nu"]))
+finest3 = max([r for r in rs if np.isfinite(r["D3"])], key=lambda r: (r["R"], -r["nu"]))
 nu0 = finest["nu"]
 byR = sorted([r for r in rs if r["nu"] == nu0], key=lambda r: r["R"])
 notes = []
@@ -29,13 +31,14 @@ with open("docs/data/speed_accuracy.csv", "w") as f:
     f.write("case,R,mesh_level,nu,steps,wall_s,D_t2,err_t2,D_t3,err_t3,V_over_V0_t3\n")
     for r in sorted(rs, key=lambda r: r["wall"]):
         r["e2"] = abs(r["D2"] - finest["D2"]) / finest["D2"]
-        r["e3"] = abs(r["D3"] - finest["D3"]) / finest["D3"]
+        r["e3"] = abs(r["D3"] - finest3["D3"]) / finest3["D3"]
         f.write(f"{r['case']},{r['R']:.0f},{r['mesh_level']},{r['nu']},{r['steps']},{r['wall']:.1f},{r['D2']:.5f},{r['e2']:.4f},"
                 f"{r['D3']:.5f},{r['e3']:.4f},{vol.get(r['case'], float('nan')):.4f}\n")
-    f.write(f"# reference = {finest['case']}; " + "; ".join(notes) + "\n")
+    f.write(f"# reference t*=2: {finest['case']}; reference t*=3: {finest3['case']}; wall_s is to t*=3 (scaled by 3/t_end); " + "; ".join(notes) + "\n")
 fig, ax = plt.subplots(1, 2, figsize=(12, 4.5))
 for k, key in enumerate(("e2", "e3")):
-    pts = [r for r in rs if r is not finest]
+    ref = finest if key == "e2" else finest3
+    pts = [r for r in rs if r is not ref and np.isfinite(r[key])]
     for r in pts:
         ax[k].loglog(r["wall"], max(r[key], 1e-4), "o", color={0.1: "C0", 0.2: "C2", 0.3: "C1"}.get(r["nu"], "C3"))
         ax[k].annotate(f"R{r['R']:.0f} ν{r['nu']}", (r["wall"], max(r[key], 1e-4)), fontsize=8)
@@ -46,7 +49,7 @@ for k, key in enumerate(("e2", "e3")):
             front.append(r); best = r[key]
     ax[k].loglog([r["wall"] for r in front], [max(r[key], 1e-4) for r in front], "k--", lw=1, label="Pareto front")
     ax[k].axhline(0.02, color="r", lw=0.7, label="2 %")
-    ax[k].axvline(finest["wall"], color="0.6", lw=0.7, ls=":", label=f"reference {finest['case']} ({finest['wall']:.0f} s)")
+    ax[k].axvline(ref["wall"], color="0.6", lw=0.7, ls=":", label=f"reference {ref['case']} ({ref['wall']:.0f} s)")
     ax[k].set(xlabel="wall time to t* = 3 (s), 2 shared cores", ylabel="|D − D_ref| / D_ref",
               title=f"D_xz at t* = {key[1]}")
     ax[k].legend(fontsize=8)
