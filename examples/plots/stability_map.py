@@ -45,7 +45,7 @@ if ctl:
         nu = float(r["nu"]); y = 0 if r["shape"] == "none" else 1
         m, c = mark[r["verdict"]]
         a.scatter(nu, y, marker=m, c=c, s=90)
-        txt = f"|u|max={float(r['max_velocity']):.3f}" if r["verdict"] == "stable" else f"stopped at step {r['steps']}"
+        txt = f"|u|max={float(r['max_velocity']):.3f}" if r["verdict"] == "stable" else f"stopped after step {r['steps']}"
         a.annotate(txt, (nu, y), textcoords="offset points", xytext=(-20, 10), fontsize=7, rotation=20)
     a.set_yticks([0, 1], ["no body", "sphere G=0.1"]); a.set_ylim(-0.5, 1.8)
     a.set(xlabel="ν", title=f"controls: shear Re = 0.1, R = 6 domain, {ctl[0]['steps'] if ctl[0]['verdict']=='stable' else ''} steps max")
