@@ -25,8 +25,9 @@ def draw(rows, size, suffix, dy):
         ax.scatter(g, nu, marker=m, c=c, s=size, label=lab, alpha=0.9 if suffix == "" else 0.6)
         v2 = r["verdict_without_preflight"]
         if r["verdict"] == "refused":
-            ax.annotate(("would be stable" if v2 == "stable" else "would fail") + suffix, (g, nu), textcoords="offset points",
-                        xytext=(6, dy), fontsize=7, color="g" if v2 == "stable" else "r")
+            txt = ("would be stable" if v2 == "stable" else "would fail") if suffix == "" else ("ok" if v2 == "stable" else "fails") + f"@{r['steps']}"
+            ax.annotate(txt, (g, nu), textcoords="offset points", xytext=(4, dy), fontsize=7, rotation=0 if suffix == "" else -35,
+                        color="g" if v2 == "stable" else "r")
         elif r["verdict"] == "watchdog":
             ax.annotate(f"step {int(float(r['area_or_fail_step'])) + 1}", (g, nu), textcoords="offset points", xytext=(6, dy), fontsize=7, color="r")
 steps = rs[0].get("steps", "600")
