@@ -1,6 +1,6 @@
 //! Fig. 9 and Fig. 10 analogue: D_xz(t*), A/A0, V/V0 of a sphere in shear for
 //! G = 0.0375, 0.075, 0.15, 0.3 (R = 6, level 3, Re = 0.1, nu = 0.2), G = 0.075 also at Re = 0.05 and 0.025 (the paper's),
-//! G = 0.01 for the small-deformation slope,
+//! G = 0.01 for the small-deformation slope, G = 0.075 with C_V = 10 (volume penalty),
 //! and the steady cut of the membrane by the plane y = L_y/2.
 //!
 //! `cargo run --release --example fig9` (all cases), or `... -- cases=G0.3,G0.075_Re0.05`
@@ -14,14 +14,17 @@ use common::*;
 fn main() {
     let t_end: f64 = arg("t_end").map_or(4.0, |s| s.parse().unwrap());
     let nu: f64 = arg("nu").map_or(0.2, |s| s.parse().unwrap());
-    let all: Vec<(String, f64, f64)> = vec![
-        ("G0.01".into(), 0.01, 0.1),
-        ("G0.0375".into(), 0.0375, 0.1),
-        ("G0.075".into(), 0.075, 0.1),
-        ("G0.15".into(), 0.15, 0.1),
-        ("G0.3".into(), 0.3, 0.1),
-        ("G0.075_Re0.05".into(), 0.075, 0.05),
-        ("G0.075_Re0.025".into(), 0.075, 0.025),
+    // (case, G, Re, extra scene keys)
+    let all: Vec<(String, f64, f64, &str)> = vec![
+        ("G0.01".into(), 0.01, 0.1, ""),
+        ("G0.0375".into(), 0.0375, 0.1, ""),
+        ("G0.075".into(), 0.075, 0.1, ""),
+        ("G0.15".into(), 0.15, 0.1, ""),
+        ("G0.3".into(), 0.3, 0.1, ""),
+        ("G0.075_Re0.05".into(), 0.075, 0.05, ""),
+        ("G0.075_Re0.025".into(), 0.075, 0.025, ""),
+        // the volume penalty 10× stronger: does the volume loss drive the late creep of D?
+        ("G0.075_CV10".into(), 0.075, 0.1, r#","C_V":10"#),
     ];
     let pick = arg("cases");
     let (series_p, summary_p, cut_p) = ("docs/data/fig9_series.csv", "docs/data/fig9_summary.csv", "docs/data/fig10_cut.csv");
@@ -30,13 +33,13 @@ fn main() {
             let _ = std::fs::remove_file(p);
         }
     }
-    for (case, g, re) in all {
+    for (case, g, re, extra) in all {
         if let Some(p) = &pick {
             if !p.split(',').any(|c| c == case) {
                 continue;
             }
         }
-        let json = format!(r#"{{"scene":"shear","radius":6,"G":{g},"Re":{re},"nu":{nu}}}"#);
+        let json = format!(r#"{{"scene":"shear","radius":6,"G":{g},"Re":{re},"nu":{nu}{extra}}}"#);
         eprintln!("{case}: {json}");
         let run = run_shear(&json, t_end, 0.05).expect("scene");
         let mut buf = Vec::new();

@@ -18,7 +18,7 @@ fig, ax = plt.subplots(1, 3, figsize=(15, 4.5))
 for case, rs in series.items():
     t = [float(r["t"]) for r in rs]
     s = summary.get(case, {})
-    ls = "--" if "Re0.05" in case else "-"
+    ls = "--" if "_Re" in case else (":" if "_CV" in case else "-")
     lab = f"{case} (Re={s.get('Re','?')})"
     ax[0].plot(t, [float(r["d_xz"]) for r in rs], ls, label=lab)
     ax[1].plot(t, [float(r["area"]) for r in rs], ls, label=lab)
