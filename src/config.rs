@@ -214,14 +214,15 @@ pub struct SceneConfig {
     pub coupling_velocity: Option<CouplingVelocity>,
 }
 
-/// The embedded default scene: the paper's shear case at a resolution chosen from the
-/// speed-against-accuracy chart (see README), cheap enough to run in about a minute.
+/// The embedded default scene: the paper's shear case G = 0.075 at the cheapest setting of
+/// the speed-against-accuracy chart (`docs/results.md` §4) whose D_xz(t* = 2) is within 3 %
+/// of the converged value (2.3 %): R = 6, ν = 0.3, Re = 0.1 (1200 lattice steps per t*).
 pub const EMBEDDED_DEFAULT: &str = r#"{
   "scene": "shear",
   "radius": 6,
   "G": 0.075,
   "Re": 0.1,
-  "nu": 0.1
+  "nu": 0.3
 }"#;
 
 impl SceneConfig {

@@ -345,7 +345,7 @@ pub const VARS: &[Var] = &[
     param(
         Id::Nu,
         "nu",
-        Start::Real(0.1),
+        Start::Real(0.3),
         Some("dx2/dt"),
         Zero,
         Some("nu"),
