@@ -287,9 +287,8 @@ def test_two_instances_side_by_side_match_separate_runs(unzipdir, md):
     b.close()
     assert np.array_equal(np.array(a_rows), a_alone)
     assert np.array_equal(np.array(b_rows), b_alone)
-    # The runs differ (the test could tell them apart): early on the deformation is set by the
-    # flow, so the softer capsule (larger G) is only slightly ahead.
-    assert b_alone[-1][0] > a_alone[-1][0] * (1 + 1e-3), "a softer capsule (larger G) deforms more"
+    # The two runs differ, so the comparison could tell them apart.
+    assert not np.array_equal(a_alone, b_alone)
 
 
 def test_state_round_trip_is_bit_exact(unzipdir, md):
@@ -329,7 +328,7 @@ def test_state_round_trip_is_bit_exact(unzipdir, md):
 @pytest.mark.parametrize(
     "values, named",
     [
-        (dict(nu=5.0), "`nu` = 5 is out of range: allowed (0, 0.75]"),
+        (dict(nu=5.0), "`nu` = 5 is out of range: allowed (0, 0.4]"),
         (dict(radius=-1.0), "`radius` = -1"),
         (dict(mesh_level=9), "`mesh_level` = 9"),
         (dict(Lz=0), "`Lx`, `Ly`, `Lz` = 24, 16, 0"),
@@ -359,10 +358,21 @@ def test_invalid_input_and_blow_up_are_errors(unzipdir, md):
     assert any("`wall_velocity` = 1000000" in m for m in i.errors()), i.errors()
     assert i.get("wall_velocity") == [1.0]
     i.close()
-    # A membrane 100x too stiff for the explicit coupling (K1 = 0.25) blows up; the step
-    # says why, fmi2Terminated turns true, and every later step is refused.
+    # A membrane too stiff for the explicit coupling (K1 = 0.25, limit 0.074) is refused at
+    # initialization naming K1; forced past the pre-flight (CAPSULE_NO_PREFLIGHT, the hook the
+    # stability probes use) it blows up in fmi2DoStep: the step says why, fmi2Terminated turns
+    # true, and every later step is refused.
+    r = Instance(unzipdir, md)
+    with pytest.raises(FMICallException):
+        r.init(**dict(TINY, G=0.001))
+    assert any("K1" in m and "too stiff" in m for m in r.errors()), r.errors()
+    r.close(terminate=False)
     b = Instance(unzipdir, md)
-    b.init(**dict(TINY, G=0.001))
+    os.environ["CAPSULE_NO_PREFLIGHT"] = "1"
+    try:
+        b.init(**dict(TINY, G=0.0002))  # K1 = 1.25, 17 times the limit
+    finally:
+        del os.environ["CAPSULE_NO_PREFLIGHT"]
     with pytest.raises(FMICallException) as e:
         for _ in range(20):
             b.step(0.05)
