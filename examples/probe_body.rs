@@ -1,3 +1,7 @@
+//! Probe: a sphere stretched by 5 % at rest in a periodic box, printing the membrane energy,
+//! max |u|, V/V0 and A/A0 every 25 steps. Relaxation or growth shows the explicit-coupling
+//! stability for `K1` and `nu`:
+//! `CAPSULE_NO_PREFLIGHT=1 cargo run --release --example probe_body -- K1 NU [LEVEL]`
 use capsule_lbm::{Scene, SceneConfig, Simulation};
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -9,7 +13,6 @@ fn main() {
     )))
     .unwrap();
     let mut sim = Simulation::new(Scene::resolve(cfg).unwrap()).unwrap();
-    // perturb: stretch the sphere along x by 5 %
     let c = nalgebra::Vector3::new(16.0, 16.0, 16.0);
     sim.deform_membrane(|r| { let d = r - c; c + nalgebra::Vector3::new(d.x * 1.05, d.y / 1.05f64.sqrt(), d.z / 1.05f64.sqrt()) });
     for k in 0..40 {

@@ -1,10 +1,15 @@
+//! Probe: a sphere inflated by a factor SCALE at rest in a periodic box; prints V/V0, A/A0,
+//! the membrane energy and the pressure inside and outside every 200 steps. With the paper's
+//! coupling velocity the capsule keeps inflating; with the streamed one it relaxes.
+//! `cargo run --release --example probe_inflate -- K1 SCALE [streamed|paper]` (e.g. `0.001 1.05 paper`).
 use capsule_lbm::{Scene, SceneConfig, Simulation};
 use nalgebra::Vector3;
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let k1: f64 = args[1].parse().unwrap();
     let scale: f64 = args[2].parse().unwrap();
-    let json = format!(r#"{{"scene":"periodic","domain":[24,24,24],"shape":"sphere","radius":6,"K1":{k1},"nu":0.1,"mesh_level":3}}"#);
+    let coupling = args.get(3).map_or("streamed", |s| s.as_str());
+    let json = format!(r#"{{"scene":"periodic","domain":[24,24,24],"shape":"sphere","radius":6,"K1":{k1},"nu":0.1,"mesh_level":3,"coupling_velocity":"{coupling}"}}"#);
     let mut sim = Simulation::new(Scene::resolve(SceneConfig::from_json(Some(&json)).unwrap()).unwrap()).unwrap();
     let c = Vector3::new(12.0, 12.0, 12.0);
     sim.deform_membrane(|r| c + (r - c) * scale);

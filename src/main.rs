@@ -210,8 +210,6 @@ fn run_scene(sim: &mut Simulation, time: f64, interval: f64, mut out: Box<dyn Wr
             result = Err(e);
             break;
         }
-        // Recompute the time from the count so that the CSV shows no accumulated round-off.
-        let _ = k;
         writeln!(out, "{}", csv_row(sim.observables())).map_err(io)?;
         bar.set_position(k);
         bar.set_message(format!("{:.2}", sim.observables().time));
