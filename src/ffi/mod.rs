@@ -9,7 +9,7 @@ Conventions (the header repeats them on [`CapsuleSim`] and [`CapsuleStatus`]):
 - every function but `capsule_abi_version`, `capsule_free`, `capsule_last_error` and
   `capsule_status_str` returns an `int32_t` [`CapsuleStatus`];
 - out-parameters come last and are written only on success;
-- every body runs inside the panic boundary of [`boundary`]; a panic becomes
+- every body runs inside the panic boundary of `boundary.rs`; a panic becomes
   [`CapsuleStatus::Panic`] and makes the instance unusable;
 - strings in are NUL-terminated UTF-8 and borrowed for the call only; strings out are owned
   by the library.

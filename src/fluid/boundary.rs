@@ -89,7 +89,7 @@ pub fn wall_strain<R: Real>(grid: &Grid, walls: &[[usize; 3]], flow_f: &Field<R>
     }
 }
 
-/// Moments `(A, B, C)` at the wall nodes, with `∂_β[μ S_αβ]` by [`d_axis`].
+/// Moments `(A, B, C)` at the wall nodes, with `∂_β[μ S_αβ]` by `d_axis` (one-sided across the wall).
 pub fn wall_moments<R: Real, V: Viscosity<R>>(
     grid: &Grid,
     walls: &[[usize; 3]],

@@ -26,7 +26,7 @@ use serde::{Deserialize, Serialize};
 /// `h(ρ) = ±(R/2)·sqrt(1 − (ρ/R)²)·(C0 + C1 (ρ/R)² + C2 (ρ/R)⁴)`.
 ///
 /// Source: Evans & Fung, Microvasc. Res. 4 (1972) 335–347, as used for the mapping by
-/// Sui, Chew, Roy, Cheng & Low, Phys. Rev. E 77 (2008) 016310 (ref. [16] of the seed
+/// Sui, Chew, Roy, Cheng & Low, Phys. Rev. E 77 (2008) 016310 (ref. 16 of the seed
 /// paper, whose parameters the seed paper adopts).
 pub const EVANS_FUNG: [f64; 3] = [0.2072, 2.0026, -1.1228];
 
