@@ -15,7 +15,7 @@
 //!
 //! With the 3/4 coefficient the scheme has no viscosity of its own: the kinematic viscosity
 //! is the explicit term's μ (lattice units, ρ = 1). A step is three passes over the domain,
-//! each a rayon task per `z` plane: [`strain`] (Eq. 2.20 on `u`), [`moments`] (Eq. 2.20 on
+//! each a rayon task per `z` plane: [`strain()`] (Eq. 2.20 on `u`), [`moments`] (Eq. 2.20 on
 //! `μS`, plus the local terms) and [`gather`]. Wall nodes are handled by
 //! [`super::boundary`] between the passes.
 
