@@ -1,11 +1,10 @@
 //! A static irrotational force field F = −∇Φ in a periodic box: the incompressible answer
 //! is u = 0 with ∇p = F. What does the scheme settle to?
-use capsule_lbm::fluid::phase::Eos;
 use capsule_lbm::fluid::{Fluid, FluidParams, NodeForce};
 use capsule_lbm::grid::{Boundary, Grid};
 fn main() {
     let n = 32;
-    let p = FluidParams { nu: 0.1, viscosity_ratio: 1.0, phase_field: false, eos: Eos::default(), body_force: [0.0; 3], wall_velocity: [[[0.0; 3]; 2]; 3] };
+    let p = FluidParams::with_viscosity(0.1);
     let mut f = Fluid::<f64>::new(Grid::new([n, n, n], [Boundary::Periodic; 3]), p, |_| 0.0);
     let k = 2.0 * std::f64::consts::PI / n as f64;
     let a = 1e-5;

@@ -3,7 +3,6 @@
 //!
 //! `cargo run --release --example stability_probe > docs/data/fluid_stability.csv`
 
-use capsule_lbm::fluid::phase::Eos;
 use capsule_lbm::fluid::{Fluid, FluidParams};
 use capsule_lbm::grid::{Boundary, Grid};
 
@@ -19,14 +18,7 @@ fn noise(seed: u64) -> impl FnMut() -> f64 {
 }
 
 fn bounded(nu: f64, mean_flow: f64, amplitude: f64, steps: usize) -> (bool, f64) {
-    let params = FluidParams {
-        nu,
-        viscosity_ratio: 1.0,
-        phase_field: false,
-        eos: Eos::default(),
-        body_force: [0.0; 3],
-        wall_velocity: [[[0.0; 3]; 2]; 3],
-    };
+    let params = FluidParams::with_viscosity(nu);
     let mut f = Fluid::<f64>::new(Grid::new([16, 16, 16], [Boundary::Periodic; 3]), params, |_| 0.0);
     let mut rnd = noise(7);
     let mut vals = vec![[0.0; 3]; 16 * 16 * 16];

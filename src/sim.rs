@@ -199,12 +199,9 @@ impl Simulation {
         let body = scene.body.as_ref().map(|b| make_body(b, &scene.grid));
         let phi0 = initial_phase(&scene, body.as_ref().map(|b| &b.membrane));
         let params = FluidParams {
-            nu: scene.nu,
             viscosity_ratio: scene.viscosity_ratio,
             phase_field: scene.phase_field,
-            eos: Default::default(),
-            body_force: [0.0; 3],
-            wall_velocity: [[[0.0; 3]; 2]; 3],
+            ..FluidParams::with_viscosity(scene.nu)
         };
         let mut fluid = Fluid::new(scene.grid.clone(), params, phi0);
         let u0 = scene.initial_velocity;

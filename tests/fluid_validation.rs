@@ -2,19 +2,11 @@
 //! Poiseuille (series solution) and shear-wave decay. The phase field and the viscosity
 //! contrast are in `fluid_phase.rs`.
 
-use capsule_lbm::fluid::phase::Eos;
 use capsule_lbm::fluid::{Fluid, FluidParams};
 use capsule_lbm::grid::{Boundary::*, Grid};
 
 fn params(nu: f64) -> FluidParams {
-    FluidParams {
-        nu,
-        viscosity_ratio: 1.0,
-        phase_field: false,
-        eos: Eos::default(),
-        body_force: [0.0; 3],
-        wall_velocity: [[[0.0; 3]; 2]; 3],
-    }
+    FluidParams::with_viscosity(nu)
 }
 
 fn run(f: &mut Fluid<f64>, steps: usize) {

@@ -33,6 +33,20 @@ pub struct FluidParams {
     pub wall_velocity: [[[f64; 3]; 2]; 3],
 }
 
+impl FluidParams {
+    /// One fluid of viscosity `nu` (η = 1, φ off), at rest: no body force, walls at rest.
+    pub fn with_viscosity(nu: f64) -> Self {
+        FluidParams {
+            nu,
+            viscosity_ratio: 1.0,
+            phase_field: false,
+            eos: Eos::default(),
+            body_force: [0.0; 3],
+            wall_velocity: [[[0.0; 3]; 2]; 3],
+        }
+    }
+}
+
 /// A force density on one node, spread from the membrane (Eqs. 2.7–2.8).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NodeForce {
