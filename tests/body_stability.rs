@@ -74,6 +74,22 @@ fn step_of(msg: &str) -> u64 {
     msg[i..].split(|c: char| !c.is_ascii_digit()).next().unwrap().parse().unwrap()
 }
 
+/// One side of a watchdog limit: past it (`fails`), the first step is stopped with an
+/// Unstable error whose message contains every `needle` and names step 1, and the run stays
+/// stopped; inside it, the run goes on for `more` steps and stays finite.
+fn expect_watchdog(s: &mut Simulation, r: capsule_lbm::Result<()>, fails: bool, needles: &[&str], more: u64) {
+    if fails {
+        let e = r.unwrap_err();
+        assert_eq!(e.kind(), ErrorKind::Unstable);
+        assert!(needles.iter().all(|n| e.message().contains(n)) && step_of(e.message()) == 1, "{e}");
+        assert_stopped(s);
+    } else {
+        r.unwrap();
+        s.run_steps(more).unwrap();
+        assert_finite(s);
+    }
+}
+
 const NU: f64 = 0.1;
 
 #[test]
@@ -146,16 +162,7 @@ fn edge_watchdog_each_side() {
         let ratio = max_stretch(&s);
         let r = s.run_steps(1);
         println!("vertex {j} pulled by {lo:.3}: max l/l0 = {ratio:.3} -> {:?}", r.as_ref().map_err(|e| e.to_string()));
-        if fails {
-            let e = r.unwrap_err();
-            assert_eq!(e.kind(), ErrorKind::Unstable);
-            assert!(e.message().contains("stretched") && e.message().contains("limit 3") && step_of(e.message()) == 1, "{e}");
-            assert_stopped(&mut s);
-        } else {
-            r.unwrap();
-            s.run_steps(20).unwrap();
-            assert_finite(&s);
-        }
+        expect_watchdog(&mut s, r, fails, &["stretched", "limit 3"], 20);
     }
 }
 
@@ -176,16 +183,7 @@ fn inverted_triangle_watchdog_each_side() {
         s.deform_membrane(|r| map(r));
         let r = s.run_steps(1);
         println!("{name}: {:?}", r.as_ref().map_err(|e| e.to_string()));
-        if fails {
-            let e = r.unwrap_err();
-            assert_eq!(e.kind(), ErrorKind::Unstable);
-            assert!(e.message().contains("inverted") && step_of(e.message()) == 1, "{e}");
-            assert_stopped(&mut s);
-        } else {
-            r.unwrap();
-            s.run_steps(20).unwrap();
-            assert_finite(&s);
-        }
+        expect_watchdog(&mut s, r, fails, &["inverted"], 20);
     }
 }
 
@@ -200,16 +198,7 @@ fn wall_watchdog_each_side() {
         s.deform_membrane(|r| r + Vector3::new(0.0, 0.0, dz));
         let r = s.run_steps(1);
         println!("body moved up so its top is at z = {top}: {:?}", r.as_ref().map_err(|e| e.to_string()));
-        if fails {
-            let e = r.unwrap_err();
-            assert_eq!(e.kind(), ErrorKind::Unstable);
-            assert!(e.message().contains("wall layer") && e.message().contains("axis 2") && step_of(e.message()) == 1, "{e}");
-            assert_stopped(&mut s);
-        } else {
-            r.unwrap();
-            s.run_steps(5).unwrap();
-            assert_finite(&s);
-        }
+        expect_watchdog(&mut s, r, fails, &["wall layer", "axis 2"], 5);
     }
 }
 
