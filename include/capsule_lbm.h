@@ -300,6 +300,15 @@ int32_t capsule_get_area(const CapsuleSim *sim, double *a);
 int32_t capsule_get_volume(const CapsuleSim *sim, double *v);
 
 /*
+ Volume put back by the volume correction since the start, over V0: the leak of the
+ coupling that it cancelled (0 when the scene sets `"volume_correction": false`).
+
+ # Safety
+ `sim` is NULL or a live instance; `v` is NULL or writable.
+ */
+int32_t capsule_get_volume_added(const CapsuleSim *sim, double *v);
+
+/*
  Largest fluid speed |u| over the lattice at the last step, in lattice units (dx/dt).
 
  # Safety

@@ -25,6 +25,7 @@
 //! | `equilibration_steps` | steps at rest before the drive starts | 0 (200 with φ on) |
 //! | `threads` | worker threads | all cores |
 //! | `coupling_velocity` | particles move with `"streamed"` (u + F) or `"paper"` (u) | `"streamed"` |
+//! | `volume_correction` | restore V0 after each particle move (cancels the coupling's leak) | `true` |
 
 use crate::error::{Error, Result};
 use crate::grid::{Boundary, Grid};
@@ -214,6 +215,8 @@ pub struct SceneConfig {
     pub threads: Option<usize>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub coupling_velocity: Option<CouplingVelocity>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub volume_correction: Option<bool>,
 }
 
 /// The embedded default scene: the paper's shear case G = 0.075 at the cheapest setting of
@@ -261,6 +264,9 @@ pub struct BodySpec {
     pub c_v: f64,
     /// Velocity the particles move with.
     pub coupling: CouplingVelocity,
+    /// Whether the enclosed volume is restored to V0 after each particle move
+    /// ([`crate::membrane::Membrane::restore_volume`]).
+    pub volume_correction: bool,
 }
 
 /// A validated scene with every derived quantity.
@@ -545,6 +551,7 @@ impl Scene {
             Some(AxisName::Z) => 2,
             None => if pipe { 0 } else { 2 },
         };
-        Ok(Some(BodySpec { shape, radius, mesh_level, center, disk_axis, k1, c_a, c_area, c_v, coupling }))
+        let volume_correction = c.volume_correction.unwrap_or(true);
+        Ok(Some(BodySpec { shape, radius, mesh_level, center, disk_axis, k1, c_a, c_area, c_v, coupling, volume_correction }))
     }
 }

@@ -180,13 +180,13 @@ fn load_config(path: Option<&std::path::Path>) -> Result<SceneConfig, Error> {
     }
 }
 
-const CSV_HEADER: &str = "time,steps,D_xz,inclination,centroid_x,centroid_y,centroid_z,area,volume,max_velocity,marker_x,marker_y,marker_z,phi_total";
+const CSV_HEADER: &str = "time,steps,D_xz,inclination,centroid_x,centroid_y,centroid_z,area,volume,max_velocity,marker_x,marker_y,marker_z,phi_total,volume_added";
 
 fn csv_row(o: &capsule_lbm::Observables) -> String {
     format!(
-        "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
         o.time, o.steps, o.d_xz, o.inclination, o.centroid[0], o.centroid[1], o.centroid[2], o.area, o.volume,
-        o.max_velocity, o.marker[0], o.marker[1], o.marker[2], o.phi_total
+        o.max_velocity, o.marker[0], o.marker[1], o.marker[2], o.phi_total, o.volume_added
     )
 }
 

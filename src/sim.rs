@@ -47,6 +47,9 @@ pub struct Observables {
     pub marker: [f64; 3],
     /// Total φ over the fluid, when computed (else NaN).
     pub phi_total: f64,
+    /// Volume put back by the volume correction since the start, over V0: the leak of the
+    /// coupling that it cancelled (0 when the correction is off or there is no body).
+    pub volume_added: f64,
 }
 
 /// Wall-clock time spent in each stage of the step.
@@ -89,6 +92,8 @@ struct Body {
     streamed_velocity: bool,
     /// The spread force density F(x) as a field, for the streamed velocity.
     force_density: coupling::ForceDensity,
+    /// Whether V0 is restored after each move ([`Membrane::restore_volume`]).
+    volume_correction: bool,
 }
 
 /// The runtime inputs, as ratios of the scene's nominal drive.
@@ -162,7 +167,7 @@ impl Drop for Simulation {
 }
 
 /// Version of the snapshot format written by [`Simulation::snapshot`].
-pub const SNAPSHOT_VERSION: u32 = 1;
+pub const SNAPSHOT_VERSION: u32 = 2;
 
 /// Everything needed to continue a run bit for bit.
 #[derive(Serialize, Deserialize)]
@@ -393,7 +398,8 @@ impl Simulation {
         verdict.inspect_err(|e| self.fault = Some(e.clone()))
     }
 
-    /// Stage 1: u_j(t) by (2.6), r_j(t+1) = r_j(t) + u_j(t) by (2.5).
+    /// Stage 1: u_j(t) by (2.6), r_j(t+1) = r_j(t) + u_j(t) by (2.5); then, if enabled, the
+    /// volume correction (the force buffer is free here: stage 3 overwrites it).
     fn move_particles(&mut self) {
         let Some(b) = self.body.as_mut() else { return };
         for (v, r) in b.velocities.iter_mut().zip(&b.membrane.mesh.positions) {
@@ -404,6 +410,9 @@ impl Simulation {
         }
         for (r, v) in b.membrane.mesh.positions.iter_mut().zip(&b.velocities) {
             *r += v;
+        }
+        if b.volume_correction {
+            self.obs.volume_added += b.membrane.restore_volume(&mut b.forces);
         }
     }
 
@@ -635,6 +644,7 @@ fn make_body(spec: &BodySpec, grid: &crate::grid::Grid) -> Body {
         limits: WatchLimits::default(),
         streamed_velocity: spec.coupling == CouplingVelocity::Streamed,
         force_density: coupling::ForceDensity::new(grid),
+        volume_correction: spec.volume_correction,
     }
 }
 

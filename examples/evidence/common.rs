@@ -18,6 +18,8 @@ pub struct Sample {
     pub max_velocity: f64,
     /// Marker minus centroid, lattice units (x, z).
     pub marker_rel: [f64; 3],
+    /// Volume restored by the volume correction so far, over V0.
+    pub volume_added: f64,
 }
 
 /// The result of a run.
@@ -64,6 +66,7 @@ pub fn run_shear(json: &str, t_end: f64, dt: f64) -> Result<Run, capsule_lbm::Er
             volume: o.volume,
             max_velocity: o.max_velocity,
             marker_rel: [o.marker[0] - c[0], o.marker[1] - c[1], o.marker[2] - c[2]],
+            volume_added: o.volume_added,
         });
     };
     record(&sim, &mut samples);
@@ -134,15 +137,16 @@ pub fn write_series(w: &mut impl Write, case: &str, run: &Run) {
     for s in &run.samples {
         writeln!(
             w,
-            "{case},{:.4},{},{:.6},{:.6},{:.6},{:.6},{:.6e},{:.4},{:.4},{:.4}",
-            s.t, s.steps, s.d_xz, s.inclination, s.area, s.volume, s.max_velocity, s.marker_rel[0], s.marker_rel[1], s.marker_rel[2]
+            "{case},{:.4},{},{:.6},{:.6},{:.6},{:.6},{:.6e},{:.4},{:.4},{:.4},{:.6}",
+            s.t, s.steps, s.d_xz, s.inclination, s.area, s.volume, s.max_velocity, s.marker_rel[0], s.marker_rel[1], s.marker_rel[2],
+            s.volume_added
         )
         .unwrap();
     }
     w.flush().unwrap();
 }
 
-pub const SERIES_HEADER: &str = "case,t,steps,d_xz,inclination,area,volume,max_velocity,marker_dx,marker_dy,marker_dz";
+pub const SERIES_HEADER: &str = "case,t,steps,d_xz,inclination,area,volume,max_velocity,marker_dx,marker_dy,marker_dz,volume_added";
 
 /// `key=value` arguments after the example name.
 pub fn arg(name: &str) -> Option<String> {

@@ -348,6 +348,7 @@ impl Instance {
             Id::Area => o.area,
             Id::Volume => o.volume,
             Id::MaxVelocity => o.max_velocity,
+            Id::VolumeAdded => o.volume_added,
             _ => unreachable!("every Real output is listed"),
         })
     }

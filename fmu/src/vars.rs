@@ -41,6 +41,7 @@ pub enum Id {
     Area,
     Volume,
     MaxVelocity,
+    VolumeAdded,
 }
 
 /// FMI 2.0 causality.
@@ -410,6 +411,12 @@ pub const VARS: &[Var] = &[
         Some("dx/dt"),
         "Largest fluid speed |u| over the lattice, in lattice units",
     ),
+    output(
+        Id::VolumeAdded,
+        "volume_added",
+        None,
+        "Volume restored by the volume correction since the start, over V0 (the coupling's leak)",
+    ),
 ];
 
 /// The variable with value reference `vr`.
@@ -435,7 +442,7 @@ mod tests {
         for (i, v) in VARS.iter().enumerate() {
             assert_eq!(v.id as usize, i, "{} is at position {i}", v.name);
         }
-        assert_eq!(VARS.len(), Id::MaxVelocity as usize + 1);
+        assert_eq!(VARS.len(), Id::VolumeAdded as usize + 1, "the last Id is the last variable");
     }
 
     #[test]

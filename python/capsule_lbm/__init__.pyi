@@ -66,6 +66,9 @@ class Simulation:
     def volume(self) -> float:
         """V/V0."""
     @property
+    def volume_added(self) -> float:
+        """Volume restored by the volume correction since the start, over V0 (the leak it cancelled)."""
+    @property
     def max_velocity(self) -> float:
         """Largest |u| over the fluid nodes (lattice units)."""
     @property

@@ -339,6 +339,13 @@ impl PySimulation {
         self.obs(py, |o| o.volume)
     }
 
+    /// Volume restored by the volume correction since the start, over V0: the leak of the
+    /// coupling that it cancelled (0 when `volume_correction` is false).
+    #[getter]
+    fn volume_added(&self, py: Python<'_>) -> PyResult<f64> {
+        self.obs(py, |o| o.volume_added)
+    }
+
     /// Largest |u| over the fluid nodes, lattice units.
     #[getter]
     fn max_velocity(&self, py: Python<'_>) -> PyResult<f64> {

@@ -461,6 +461,23 @@ pub unsafe extern "C" fn capsule_get_volume(sim: *const CapsuleSim, v: *mut f64)
     )
 }
 
+/// Volume put back by the volume correction since the start, over V0: the leak of the
+/// coupling that it cancelled (0 when the scene sets `"volume_correction": false`).
+///
+/// # Safety
+/// `sim` is NULL or a live instance; `v` is NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn capsule_get_volume_added(sim: *const CapsuleSim, v: *mut f64) -> i32 {
+    // SAFETY: `sim` is NULL or a live instance, the out-pointer NULL or writable (the contract).
+    get(
+        "capsule_get_volume_added",
+        unsafe { sim.as_ref() },
+        unsafe { v.as_mut() },
+        "v",
+        |s| s.observables().volume_added,
+    )
+}
+
 /// Largest fluid speed |u| over the lattice at the last step, in lattice units (dx/dt).
 ///
 /// # Safety

@@ -228,6 +228,29 @@ impl Membrane {
         self.evaluate(term, Some(out))
     }
 
+    /// Moves every vertex along `∇V` by the least total displacement that restores the
+    /// enclosed volume to `V0` (one Newton step, `Δr_j = λ ∇_j V`, `λ = (V0 − V)/Σ|∇_j V|²`;
+    /// the residual is second order in the defect). Uses `scratch` (one entry per vertex)
+    /// for `∇V`. Returns the volume restored, `(V0 − V)/V0`.
+    ///
+    /// The fluid is incompressible and the membrane impermeable, so the enclosed volume is
+    /// conserved exactly in the continuum; what the discrete coupling loses is a numerical
+    /// leak (`docs/membrane.md`, "Volume leak"), and this cancels it.
+    pub fn restore_volume(&mut self, scratch: &mut [Vector3<f64>]) -> f64 {
+        self.clear(scratch);
+        add_volume_force(&self.mesh, -1.0, scratch);
+        let v0 = self.reference.volume;
+        let defect = v0 - self.mesh.volume();
+        let norm2: f64 = scratch.iter().map(|g| g.norm_squared()).sum();
+        if norm2 > 0.0 {
+            let lambda = defect / norm2;
+            for (r, g) in self.mesh.positions.iter_mut().zip(scratch.iter()) {
+                *r += g * lambda;
+            }
+        }
+        defect / v0
+    }
+
     fn clear(&self, out: &mut [Vector3<f64>]) {
         assert_eq!(out.len(), self.mesh.positions.len(), "force buffer length");
         out.fill(Vector3::zeros());

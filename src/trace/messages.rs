@@ -70,6 +70,8 @@ pub struct OutputsMsg {
     pub marker: [f64; 3],
     /// Total φ (null when φ is not computed).
     pub phi_total: Option<f64>,
+    /// Volume restored by the volume correction since the start, over V0.
+    pub volume_added: f64,
     /// Mean wall-clock seconds per lattice step since the previous output (not compared by replay).
     pub step_wall_clock_s: f64,
 }
@@ -88,6 +90,7 @@ impl OutputsMsg {
             max_velocity: o.max_velocity,
             marker: o.marker,
             phi_total: if o.phi_total.is_finite() { Some(o.phi_total) } else { None },
+            volume_added: o.volume_added,
             step_wall_clock_s,
         }
     }
@@ -112,6 +115,7 @@ impl OutputsMsg {
             ("marker[1]", m[1]),
             ("marker[2]", m[2]),
             ("phi_total", self.phi_total.unwrap_or(f64::NAN)),
+            ("volume_added", self.volume_added),
         ]
     }
 }

@@ -220,7 +220,7 @@ impl Trace {
     /// effect, and one `input` row per input change (output columns empty).
     pub fn export_csv(&self) -> String {
         let mut s = String::from(
-            "event,time,steps,wall_velocity,pressure_drop,d_xz,inclination,centroid_x,centroid_y,centroid_z,area,volume,max_velocity,marker_x,marker_y,marker_z,phi_total,step_wall_clock_s\n",
+            "event,time,steps,wall_velocity,pressure_drop,d_xz,inclination,centroid_x,centroid_y,centroid_z,area,volume,max_velocity,marker_x,marker_y,marker_z,phi_total,volume_added,step_wall_clock_s\n",
         );
         let mut inputs = (f64::NAN, f64::NAN);
         for e in &self.events {
@@ -228,16 +228,16 @@ impl Trace {
                 Event::Inputs(i) => {
                     inputs = (i.wall_velocity, i.pressure_drop);
                     if i.reason != "step" {
-                        let _ = writeln!(s, "input,{},{},{},{},,,,,,,,,,,,,", i.time, i.steps, i.wall_velocity, i.pressure_drop);
+                        let _ = writeln!(s, "input,{},{},{},{},,,,,,,,,,,,,,", i.time, i.steps, i.wall_velocity, i.pressure_drop);
                     }
                 }
                 Event::Outputs(o) => {
                     let phi = o.phi_total.map_or(String::new(), |p| p.to_string());
                     let _ = writeln!(
                         s,
-                        "output,{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{phi},{}",
+                        "output,{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{phi},{},{}",
                         o.time, o.steps, inputs.0, inputs.1, o.d_xz, o.inclination, o.centroid[0], o.centroid[1], o.centroid[2], o.area, o.volume,
-                        o.max_velocity, o.marker[0], o.marker[1], o.marker[2], o.step_wall_clock_s
+                        o.max_velocity, o.marker[0], o.marker[1], o.marker[2], o.volume_added, o.step_wall_clock_s
                     );
                 }
             }

@@ -258,6 +258,7 @@ pub fn outputs() -> Value {
             ("max_velocity", number()),
             ("marker", numbers(3)),
             ("phi_total", json!({ "type": ["number", "null"] })),
+            ("volume_added", number()),
             ("step_wall_clock_s", number()),
         ],
     )
