@@ -2,10 +2,17 @@
 //! at G = 0.3, and with `phase_field: "on"` the φ total within the paper's 0.35 %.
 //!
 //! Independent expectations: the fluid is incompressible and the membrane moves with it, so
-//! V changes only by the leakage of the 2-point interpolation/spreading (the volume term
+//! V changes only by the leak of the 2-point interpolation/spreading (the volume term
 //! K^V = K̄_m is far too soft to hold V by itself). φ obeys a conservative equation with
 //! zero-flux walls, so its total is conserved up to round-off and the wall extrapolation.
 //! η = 1, so φ does not change the flow (bit-identity is tested in fluid_phase.rs).
+//!
+//! Two runs of the same scene:
+//! * `"volume_correction": false` — the scheme alone must keep V/V0 within 2.1 % (at this
+//!   small ν the leak is small: docs/data/volume_leak.csv shows it grows with ν);
+//! * the default, with the correction — V/V0 must stay at 1 to 1e-9, the volume it put back
+//!   must equal the volume the uncorrected run lost (the same leak measured two ways), and
+//!   the shape must agree with the uncorrected run while their volumes still agree.
 //!
 //! Parameters: R = 6 at level 3, ν = 0.05, K¹ = 3e-4 (9 % of the pre-flight limit 3.3e-3;
 //! the pre-flight limit itself is not stable over long runs, see body_stability.rs),
@@ -14,48 +21,75 @@
 //! `cargo test --release --test body_conservation -- --nocapture`
 //! Longer (t* = 3): `cargo test --release --test body_conservation -- --ignored --nocapture`
 
-use capsule_lbm::Simulation;
+use capsule_lbm::{Observables, Simulation};
 
-fn run(t_end: f64) {
+/// Samples every 0.1 t* of the G = 0.3 run to `t_end`, with the phase field on.
+fn run(t_end: f64, volume_correction: bool) -> Vec<Observables> {
     let (r, nu, k1, g) = (6.0, 0.05, 3e-4, 0.3);
     let re = k1 * r * g / (nu * nu);
     let json = format!(
-        r#"{{"scene":"shear","radius":{r},"mesh_level":3,"G":{g},"Re":{re},"nu":{nu},"domain":[36,24,36],"phase_field":"on","threads":2}}"#
+        r#"{{"scene":"shear","radius":{r},"mesh_level":3,"G":{g},"Re":{re},"nu":{nu},"domain":[36,24,36],
+            "phase_field":"on","threads":2,"volume_correction":{volume_correction}}}"#
     );
     let mut s = Simulation::from_json(Some(&json)).unwrap();
-    println!("G = {g}, Re = {re:.3}, nu = {nu}, K1 = {:.2e}, steps/t* = {:.0}, phase field on", s.scene().body.as_ref().unwrap().k1, s.scene().steps_per_time);
-    let phi0 = s.observables().phi_total;
-    assert!(phi0.is_finite() && phi0 > 0.0);
-    let (mut vmin, mut vmax, mut dphi) = (1.0f64, 1.0f64, 0.0f64);
-    let t0 = std::time::Instant::now();
+    println!("G = {g}, Re = {re:.3}, nu = {nu}, K1 = {:.2e}, steps/t* = {:.0}, volume correction {volume_correction}",
+        s.scene().body.as_ref().unwrap().k1, s.scene().steps_per_time);
+    let mut samples = vec![*s.observables()];
     let dt = 0.1;
-    let mut t = 0.0;
-    while t < t_end - 1e-9 {
+    while samples.last().unwrap().time < t_end - 1e-9 {
         s.advance(dt).unwrap();
-        t += dt;
         let o = *s.observables();
-        vmin = vmin.min(o.volume);
-        vmax = vmax.max(o.volume);
-        dphi = dphi.max((o.phi_total / phi0 - 1.0).abs());
-        println!("  t* {:.2} ({} steps): D {:.4} incl {:.3} A/A0 {:.4} V/V0 {:.5} phi/phi0 − 1 {:+.2e}", o.time, o.steps, o.d_xz, o.inclination, o.area, o.volume, o.phi_total / phi0 - 1.0);
+        println!("  t* {:.2} ({} steps): D {:.4} incl {:.3} A/A0 {:.4} V/V0 {:.5} added {:.5} phi/phi0 − 1 {:+.2e}",
+            o.time, o.steps, o.d_xz, o.inclination, o.area, o.volume, o.volume_added, o.phi_total / samples[0].phi_total - 1.0);
+        samples.push(o);
     }
-    let o = *s.observables();
-    println!(
-        "t* = {:.2}: D {:.4}; V/V0 in [{vmin:.5}, {vmax:.5}] (paper: within 2.1 %); max |Φ/Φ0 − 1| = {dphi:.2e} (paper: 0.35 %); A/A0 {:.4}; {:.1} s",
-        o.time, o.d_xz, o.area, t0.elapsed().as_secs_f64()
-    );
-    assert!(o.d_xz > 0.2, "not a large deformation: D = {}", o.d_xz);
-    assert!(1.0 - vmin < 0.021 && vmax - 1.0 < 0.021, "V/V0 left 2.1 %: [{vmin}, {vmax}]");
-    assert!(dphi < 0.0035, "φ total changed by {dphi}");
+    samples
+}
+
+/// The largest |φ_total/φ_total(0) − 1| of a run.
+fn phi_drift(samples: &[Observables]) -> f64 {
+    let phi0 = samples[0].phi_total;
+    assert!(phi0.is_finite() && phi0 > 0.0);
+    samples.iter().map(|o| (o.phi_total / phi0 - 1.0).abs()).fold(0.0, f64::max)
+}
+
+fn check(t_end: f64) {
+    let plain = run(t_end, false);
+    let corrected = run(t_end, true);
+    let (p, c) = (plain.last().unwrap(), corrected.last().unwrap());
+    assert!(p.d_xz > 0.2, "not a large deformation: D = {}", p.d_xz);
+
+    // The scheme alone.
+    let worst = plain.iter().map(|o| (o.volume - 1.0).abs()).fold(0.0, f64::max);
+    println!("uncorrected: max |V/V0 − 1| = {worst:.2e} (paper: 2.1 %); max |Φ/Φ0 − 1| = {:.2e} (paper: 0.35 %)", phi_drift(&plain));
+    assert!(worst < 0.021, "V/V0 left 2.1 % without the correction: {worst}");
+    assert!(plain.iter().all(|o| o.volume_added == 0.0), "the correction ran although it is off");
+    assert!(phi_drift(&plain) < 0.0035, "φ total changed by {}", phi_drift(&plain));
+
+    // The correction holds V and puts back what the scheme lost.
+    let held = corrected.iter().map(|o| (o.volume - 1.0).abs()).fold(0.0, f64::max);
+    let lost = 1.0 - p.volume;
+    println!("corrected: max |V/V0 − 1| = {held:.2e}; added {:.5} against {lost:.5} lost without it; D {:.4} vs {:.4}",
+        c.volume_added, c.d_xz, p.d_xz);
+    assert!(held < 1e-9, "the correction left V/V0 − 1 = {held}");
+    assert!(lost > 1e-3, "too little leak to compare: {lost}");
+    assert!((c.volume_added - lost).abs() < 0.25 * lost, "added {} but the uncorrected run lost {lost}", c.volume_added);
+    assert!(phi_drift(&corrected) < 0.0035, "φ total changed by {} with the correction", phi_drift(&corrected));
+
+    // While the uncorrected volume is still within 0.1 %, the shapes agree.
+    for (a, b) in plain.iter().zip(&corrected).filter(|(a, _)| (1.0 - a.volume) < 1e-3 && a.d_xz > 0.05) {
+        let rel = (a.d_xz - b.d_xz).abs() / a.d_xz;
+        assert!(rel < 0.01, "t* {:.1}: D {} uncorrected vs {} corrected", a.time, a.d_xz, b.d_xz);
+    }
 }
 
 #[test]
 fn volume_and_phi_are_conserved_at_g_0_3() {
-    run(1.2);
+    check(1.2);
 }
 
 #[test]
 #[ignore]
 fn volume_and_phi_are_conserved_at_g_0_3_long() {
-    run(3.0);
+    check(3.0);
 }
