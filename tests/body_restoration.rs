@@ -9,36 +9,28 @@
 //! right after the stop (the fluid keeps shearing), and must fall monotonically after its
 //! peak.
 //!
-//! Parameters: R = 6 at level 3, ν = 0.02, K¹ = 3e-4 (9 % of the pre-flight limit, see
-//! body_stability.rs), G = 0.04 (Re = K¹RG/ν² = 0.18), domain 36×24×36, shear until
-//! t* = 0.4 (4000 steps), then 4000 steps at rest.
+//! Parameters: R = 6 at level 3, ν = 0.3, K¹ = 0.02 (36 % of the pre-flight limit
+//! 0.039 l0 = 0.056), G = 0.1 (Re = K¹RG/ν² = 0.133), domain 36×24×36, shear until
+//! t* = 1 (900 steps), then the walls stop. With these the residual Couette flow decays in
+//! L_z²/(4π²ν) ≈ 110 steps and the capsule in ≈ 10 νR/G_s ≈ 2000 steps (one e-fold), so the
+//! whole return fits in CI.
 //!
 //! `cargo test --release --test body_restoration -- --nocapture`
 
 use capsule_lbm::Simulation;
 
-/// CI (≈ 70 s): 4000 steps after the stop. Measured: D 0.0752 at the stop, peak 0.1151 at
-/// 1975 steps after it (the residual Couette flow, e-fold 1640 steps at ν = 0.02, keeps
-/// shearing), then monotonic decrease to 0.0932 (0.81 of peak) at 4000 steps; A/A0 peaks at
-/// 1.0076 and falls to 1.0058. The decay after the peak has an e-fold of ≈ 9400 steps
-/// (≈ 10 νR/G_s), so the full return is the ignored test below.
+/// CI (≈ 35 s): 5000 steps after the stop; D must peak within 500 steps, fall monotonically
+/// to under 1 % of its peak, and the shape must be a sphere again (vertex radii within 1 % of
+/// each other, A/A0 within 5e-4). Measured: peak D 0.2425 at 75 steps after the stop, one
+/// e-fold per ≈ 350 steps, 2.8e-4 (1.2e-3 of the peak) and A/A0 = 1.000046 at 5000 steps;
+/// after 10 000 steps D = 9.2e-6 and the radii are 5.9945–6.0054.
 #[test]
 fn shape_restores_after_the_walls_stop() {
-    restore(160, 2500, 0.85, None);
+    restore(200, 500, 0.01, (5e-4, 0.01));
 }
 
-/// Full return to the sphere (not run in the session that wrote it: ≈ 20000 steps after the
-/// stop, several minutes, and beyond the step counts at which the long-run K1 instability of
-/// body_stability.rs shows up at 0.2 of the pre-flight limit).
-/// `cargo test --release --test body_restoration -- --ignored --nocapture`
-#[test]
-#[ignore]
-fn shape_restores_after_the_walls_stop_fully() {
-    restore(800, 2500, 0.1, Some((2e-3, 1e-2, 0.03)));
-}
-
-fn restore(n: usize, peak_by: u64, final_fraction: f64, sphere: Option<(f64, f64, f64)>) {
-    let (r, nu, k1, g) = (6.0, 0.02, 3e-4, 0.04);
+fn restore(n: usize, peak_by: u64, final_fraction: f64, sphere: (f64, f64)) {
+    let (r, nu, k1, g) = (6.0, 0.3, 0.02, 0.1);
     let re = k1 * r * g / (nu * nu);
     let json = format!(
         r#"{{"scene":"shear","radius":{r},"mesh_level":3,"G":{g},"Re":{re},"nu":{nu},"domain":[36,24,36],"threads":2}}"#
@@ -46,7 +38,7 @@ fn restore(n: usize, peak_by: u64, final_fraction: f64, sphere: Option<(f64, f64
     let mut s = Simulation::from_json(Some(&json)).unwrap();
     println!("G = {g}, Re = {re:.3}, nu = {nu}, K1 = {:.3e}, steps/t* = {:.0}", s.scene().body.as_ref().unwrap().k1, s.scene().steps_per_time);
     let t0 = std::time::Instant::now();
-    s.advance(0.4).unwrap();
+    s.advance(1.0).unwrap();
     let on = *s.observables();
     println!("walls on until t* = {:.3} ({} steps): D = {:.4}, incl {:.3}, A/A0 {:.5}, V/V0 {:.5}", on.time, on.steps, on.d_xz, on.inclination, on.area, on.volume);
     assert!(on.d_xz > 0.05, "not clearly deformed: D = {}", on.d_xz);
@@ -82,8 +74,7 @@ fn restore(n: usize, peak_by: u64, final_fraction: f64, sphere: Option<(f64, f64
     assert!(rises.iter().all(|&x| x < 1e-6), "D rose after its peak: {rises:?}");
     assert!(o.d_xz < final_fraction * peak, "D did not relax: {} of peak {peak}", o.d_xz);
     assert!(o.area < a_peak, "A/A0 did not fall from its peak {a_peak}: {}", o.area);
-    if let Some((da, dv, dr)) = sphere {
-        assert!((o.area - 1.0).abs() < da && (o.volume - 1.0).abs() < dv, "A/A0 {}, V/V0 {}", o.area, o.volume);
-        assert!((rmax - rmin) / r < dr, "not back to a sphere: radii {rmin}..{rmax}");
-    }
+    let (da, dr) = sphere;
+    assert!((o.area - 1.0).abs() < da, "A/A0 {} not back to 1", o.area);
+    assert!((rmax - rmin) / r < dr, "not back to a sphere: radii {rmin}..{rmax}");
 }
