@@ -1,6 +1,6 @@
 //! Fig. 9 and Fig. 10 analogue: D_xz(t*), A/A0, V/V0 of a sphere in shear for
 //! G = 0.0375, 0.075, 0.15, 0.3 (R = 6, level 3, Re = 0.1, nu = 0.2), G = 0.075 also at Re = 0.05 and 0.025 (the paper's),
-//! G = 0.01 for the small-deformation slope, G = 0.075 with C_V = 10 (volume penalty),
+//! G = 0.01 for the small-deformation slope, G = 0.075 and 0.3 without the volume correction,
 //! and the steady cut of the membrane by the plane y = L_y/2.
 //!
 //! `cargo run --release --example fig9` (all cases), or `... -- cases=G0.3,G0.075_Re0.05`
@@ -23,8 +23,9 @@ fn main() {
         ("G0.3".into(), 0.3, 0.1, ""),
         ("G0.075_Re0.05".into(), 0.075, 0.05, ""),
         ("G0.075_Re0.025".into(), 0.075, 0.025, ""),
-        // the volume penalty 10× stronger: does the volume loss drive the late creep of D?
-        ("G0.075_CV10".into(), 0.075, 0.1, r#","C_V":10"#),
+        // without the volume correction: what the leak does to D
+        ("G0.075_uncorrected".into(), 0.075, 0.1, r#","volume_correction":false"#),
+        ("G0.3_uncorrected".into(), 0.3, 0.1, r#","volume_correction":false"#),
     ];
     let pick = arg("cases");
     let (series_p, summary_p, cut_p) = ("docs/data/fig9_series.csv", "docs/data/fig9_summary.csv", "docs/data/fig10_cut.csv");

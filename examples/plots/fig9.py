@@ -18,19 +18,20 @@ fig, ax = plt.subplots(1, 3, figsize=(15, 4.5))
 for case, rs in series.items():
     t = [float(r["t"]) for r in rs]
     s = summary.get(case, {})
-    ls = "--" if "_Re" in case else (":" if "_CV" in case else "-")
+    ls = "--" if "_Re" in case else (":" if "_uncorrected" in case else "-")
     lab = f"{case} (Re={s.get('Re','?')})"
     ax[0].plot(t, [float(r["d_xz"]) for r in rs], ls, label=lab)
     ax[1].plot(t, [float(r["area"]) for r in rs], ls, label=lab)
-    ax[2].plot(t, [float(r["volume"]) for r in rs], ls, label=lab)
+    # corrected runs hold V/V0 = 1; show the leak they cancelled as 1 − volume_added
+    ax[2].plot(t, [float(r["volume"]) - float(r.get("volume_added") or 0) for r in rs], ls, label=lab)
     if s and ls == "-":
         ax[0].axhline(float(s["D_small_theory"]), color=ax[0].lines[-1].get_color(), lw=0.6, ls=":")
 ax[0].set(xlabel="t* = tΓ", ylabel="D_xz", title="Taylor parameter (dotted: Barthès-Biesel & Rallison, linear)")
 ax[0].set_ylim(0, 0.6)
 ax[1].set(xlabel="t*", ylabel="A/A0", title="surface area")
-ax[2].set(xlabel="t*", ylabel="V/V0", title="volume")
+ax[2].set(xlabel="t*", ylabel="V/V0 − volume_added", title="volume without the correction (leak)")
 ax[0].legend(fontsize=8)
-fig.suptitle("Sphere in shear, R = 6 (level 3), ν = 0.2, η = 1, streamed coupling")
+fig.suptitle("Sphere in shear, R = 6 (level 3), ν = 0.2, η = 1, streamed coupling, volume correction on (dotted: off)")
 fig.tight_layout()
 fig.savefig("docs/fig9_dxz.png", dpi=110)
 
