@@ -94,6 +94,9 @@ struct Body {
     force_density: coupling::ForceDensity,
     /// Whether V0 is restored after each move ([`Membrane::restore_volume`]).
     volume_correction: bool,
+    /// K¹ over the pre-flight's explicit-coupling limit, quoted by the mesh watchdog so
+    /// that a fault can be told apart as "too soft" (small) or "too stiff" (near 1).
+    k1_fraction: f64,
 }
 
 /// The runtime inputs, as ratios of the scene's nominal drive.
@@ -201,7 +204,7 @@ impl Simulation {
 
     fn build(scene: Scene) -> Result<Self> {
         let workers = Workers::new(scene.threads)?;
-        let body = scene.body.as_ref().map(|b| make_body(b, &scene.grid));
+        let body = scene.body.as_ref().map(|b| make_body(b, &scene.grid, scene.nu));
         let phi0 = initial_phase(&scene, body.as_ref().map(|b| &b.membrane));
         let params = FluidParams {
             viscosity_ratio: scene.viscosity_ratio,
@@ -433,7 +436,11 @@ impl Simulation {
     fn check(&self, report: &StepReport, step: u64) -> Result<()> {
         watchdog::check_fluid(report, self.scene.nu, step)?;
         if let Some(b) = &self.body {
-            b.membrane.check(&b.limits).map_err(|f| Error::new(ErrorKind::Unstable, format!("step {step}: {f}")))?;
+            b.membrane.check(&b.limits).map_err(|f| {
+                let k1 = b.membrane.moduli.k1;
+                let share = 100.0 * b.k1_fraction;
+                Error::new(ErrorKind::Unstable, format!("step {step}: {f} (K1 = {k1:.3e} is {share:.0} % of the explicit-coupling limit)"))
+            })?;
             watchdog::check_walls(&self.fluid.grid, &b.membrane.mesh.positions, step)?;
         }
         Ok(())
@@ -626,13 +633,14 @@ impl Simulation {
 }
 
 /// Builds the body's mesh and membrane from its spec.
-fn make_body(spec: &BodySpec, grid: &crate::grid::Grid) -> Body {
+fn make_body(spec: &BodySpec, grid: &crate::grid::Grid, nu: f64) -> Body {
     let c = Vector3::from(spec.center);
     let mesh = match spec.shape {
         ShapeKind::Biconcave => Mesh::biconcave(spec.mesh_level, spec.radius, c, spec.disk_axis),
         _ => Mesh::sphere(spec.mesh_level, spec.radius, c),
     };
     let n = mesh.positions.len();
+    let mesh_edge = Mesh::sphere(spec.mesh_level, spec.radius, Vector3::zeros()).mean_edge_length();
     let marker = (0..n).max_by(|&i, &j| mesh.positions[i].z.total_cmp(&mesh.positions[j].z)).unwrap_or(0);
     let moduli = Moduli { k1: spec.k1, c_a: spec.c_a, c_area: spec.c_area, c_v: spec.c_v };
     Body {
@@ -645,6 +653,7 @@ fn make_body(spec: &BodySpec, grid: &crate::grid::Grid) -> Body {
         streamed_velocity: spec.coupling == CouplingVelocity::Streamed,
         force_density: coupling::ForceDensity::new(grid),
         volume_correction: spec.volume_correction,
+        k1_fraction: spec.k1 / crate::config::k1_limit(spec.coupling, nu, mesh_edge),
     }
 }
 

@@ -14,18 +14,19 @@ use common::*;
 fn main() {
     let t_end: f64 = arg("t_end").map_or(4.0, |s| s.parse().unwrap());
     let nu: f64 = arg("nu").map_or(0.2, |s| s.parse().unwrap());
-    // (case, G, Re, extra scene keys)
-    let all: Vec<(String, f64, f64, &str)> = vec![
-        ("G0.01".into(), 0.01, 0.1, ""),
-        ("G0.0375".into(), 0.0375, 0.1, ""),
-        ("G0.075".into(), 0.075, 0.1, ""),
-        ("G0.15".into(), 0.15, 0.1, ""),
-        ("G0.3".into(), 0.3, 0.1, ""),
-        ("G0.075_Re0.05".into(), 0.075, 0.05, ""),
-        ("G0.075_Re0.025".into(), 0.075, 0.025, ""),
+    // (case, G, Re, nu, extra scene keys)
+    let all: Vec<(String, f64, f64, f64, &str)> = vec![
+        // K¹ = Re ν²/(R G) at the default ν = 0.2 would be past the pre-flight limit: ν = 0.1
+        ("G0.01".into(), 0.01, 0.1, 0.1, ""),
+        ("G0.0375".into(), 0.0375, 0.1, nu, ""),
+        ("G0.075".into(), 0.075, 0.1, nu, ""),
+        ("G0.15".into(), 0.15, 0.1, nu, ""),
+        ("G0.3".into(), 0.3, 0.1, nu, ""),
+        ("G0.075_Re0.05".into(), 0.075, 0.05, nu, ""),
+        ("G0.075_Re0.025".into(), 0.075, 0.025, nu, ""),
         // without the volume correction: what the leak does to D
-        ("G0.075_uncorrected".into(), 0.075, 0.1, r#","volume_correction":false"#),
-        ("G0.3_uncorrected".into(), 0.3, 0.1, r#","volume_correction":false"#),
+        ("G0.075_uncorrected".into(), 0.075, 0.1, nu, r#","volume_correction":false"#),
+        ("G0.3_uncorrected".into(), 0.3, 0.1, nu, r#","volume_correction":false"#),
     ];
     let pick = arg("cases");
     let (series_p, summary_p, cut_p) = ("docs/data/fig9_series.csv", "docs/data/fig9_summary.csv", "docs/data/fig10_cut.csv");
@@ -34,7 +35,7 @@ fn main() {
             let _ = std::fs::remove_file(p);
         }
     }
-    for (case, g, re, extra) in all {
+    for (case, g, re, nu, extra) in all {
         if let Some(p) = &pick {
             if !p.split(',').any(|c| c == case) {
                 continue;

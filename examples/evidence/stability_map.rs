@@ -4,7 +4,8 @@
 //! (CAPSULE_NO_PREFLIGHT) to show whether the refusal was needed.
 //!
 //! `cargo run --release --example stability_map [-- steps=600]`;
-//! `... -- controls=1 steps=1000` runs the fluid-only controls instead.
+//! `... -- controls=1 steps=1000` runs the fluid-only controls instead;
+//! `... -- re_uw=1 steps=3000` the second map over (Re, u_w).
 //! Writes docs/data/stability_map.csv.
 
 #[path = "common.rs"]
@@ -61,10 +62,49 @@ fn controls(steps: u64) {
     }
 }
 
+/// The second map, over (Re, u_w) at G = 0.1: in shear ν = 2 u_w R²/(L_z Re) = 1.2 u_w/Re
+/// here, so the plane covers the viscosity limit (small Re), the Mach bound (large u_w) and
+/// very small ν (large Re). `-- re_uw=1 [steps=3000]`, writes docs/data/stability_map_re_uw.csv.
+fn re_uw(steps: u64) {
+    let mut w = create("docs/data/stability_map_re_uw.csv");
+    use std::io::Write;
+    writeln!(w, "Re,u_w,nu,speed_limit,steps,verdict,verdict_without_preflight,d_xz_end,wall_s,message").unwrap();
+    for &re in &[0.1, 1.0, 10.0, 100.0] {
+        for &uw in &[0.01, 0.03, 0.1, 0.2] {
+            let nu: f64 = 1.2 * uw / re;
+            let json = format!(r#"{{"scene":"shear","radius":6,"G":0.1,"wall_velocity":{uw},"nu":{nu}}}"#);
+            let (v, msg, d, _, ws) = trial(&json, steps);
+            let (v2, msg2, ws2) = if v == "refused" && msg.contains("K1") {
+                unsafe { std::env::set_var("CAPSULE_NO_PREFLIGHT", "1") };
+                let r = trial(&json, steps);
+                unsafe { std::env::remove_var("CAPSULE_NO_PREFLIGHT") };
+                (r.0, r.1, r.4)
+            } else if v == "refused" {
+                ("not run".to_string(), String::new(), 0.0)
+            } else {
+                (v.clone(), String::new(), 0.0)
+            };
+            let message = if msg2.is_empty() { msg } else { format!("{msg} | without pre-flight: {msg2}") };
+            let line = format!(
+                "{re},{uw},{nu:.6},{:.4},{steps},{v},{v2},{d:.5},{:.1},\"{}\"",
+                capsule_lbm::config::speed_limit(nu),
+                ws + ws2,
+                message.replace('"', "'")
+            );
+            eprintln!("{line}");
+            writeln!(w, "{line}").unwrap();
+            w.flush().unwrap();
+        }
+    }
+}
+
 fn main() {
     let steps: u64 = arg("steps").map_or(600, |s| s.parse().unwrap());
     if arg("controls").is_some() {
         return controls(steps);
+    }
+    if arg("re_uw").is_some() {
+        return re_uw(steps);
     }
     // `points=G:nu,...` reruns chosen points (e.g. longer) into docs/data/stability_map_points.csv.
     let points: Option<Vec<(f64, f64)>> = arg("points").map(|p| {
