@@ -434,13 +434,18 @@ impl Simulation {
 
     /// Stage 4a: the watchdog.
     fn check(&self, report: &StepReport, step: u64) -> Result<()> {
-        watchdog::check_fluid(report, self.scene.nu, step)?;
+        watchdog::check_fluid(report, self.scene.nu, step).map_err(|e| match &self.body {
+            Some(b) => {
+                let at = Vector3::from(report.max_speed_at.map(|v| v as f64));
+                let gap = b.membrane.mesh.positions.iter().map(|r| (r - at).norm()).fold(f64::INFINITY, f64::min);
+                Error::new(e.kind(), format!("{} ({gap:.1} Δx from the membrane; {})", e.message(), b.stiffness()))
+            }
+            None => e,
+        })?;
         if let Some(b) = &self.body {
-            b.membrane.check(&b.limits).map_err(|f| {
-                let k1 = b.membrane.moduli.k1;
-                let share = 100.0 * b.k1_fraction;
-                Error::new(ErrorKind::Unstable, format!("step {step}: {f} (K1 = {k1:.3e} is {share:.0} % of the explicit-coupling limit)"))
-            })?;
+            b.membrane
+                .check(&b.limits)
+                .map_err(|f| Error::new(ErrorKind::Unstable, format!("step {step}: {f} ({})", b.stiffness())))?;
             watchdog::check_walls(&self.fluid.grid, &b.membrane.mesh.positions, step)?;
         }
         Ok(())
@@ -629,6 +634,13 @@ impl Simulation {
         self.obs = s.obs;
         self.fault = s.fault.map(|m| Error::new(ErrorKind::Unstable, m));
         Ok(())
+    }
+}
+
+impl Body {
+    /// "K1 = … is …% of the explicit-coupling limit", for watchdog messages.
+    fn stiffness(&self) -> String {
+        format!("K1 = {:.3e} is {:.0} % of the explicit-coupling limit", self.membrane.moduli.k1, 100.0 * self.k1_fraction)
     }
 }
 
