@@ -10,7 +10,7 @@ Cases (parameters at 0 keep the scene's own default):
   default  the embedded default scene: G = 0.075, R = 6, Re = 0.1, nu = 0.3 (60x30x60)
   Re0.25   the same with the paper's Re = 0.25 (Fig. 13 is G = 0.075 at Re = 0.25)
 
-    python examples/evidence/restoration_fmu.py [--t-end 5] [--cases default,Re0.25]
+    python examples/evidence/restoration_fmu.py [--t-end 5] [--cases default,Re0.25] [--plot-only]
 
 Writes docs/data/restoration.csv (time series), docs/data/restoration_cuts.csv (cut segments,
 relative to the vertices' mean), docs/data/restoration_summary.csv and docs/restoration.png.
@@ -110,8 +110,18 @@ def main():
     ap.add_argument("--cases", default="default,Re0.25")
     ap.add_argument("--fmu", default=str(ROOT / "target" / "fmu" / "capsule_lbm.fmu"))
     ap.add_argument("--trace-dir", default=tempfile.gettempdir())
+    ap.add_argument("--plot-only", action="store_true", help="redraw docs/restoration.png from the CSVs")
     a = ap.parse_args()
     os.chdir(ROOT)
+    if a.plot_only:
+        def load(p):
+            with open(p) as f:
+                r = list(csv.reader(f))
+            return r[1:]
+        with open("docs/data/restoration_summary.csv") as f:
+            summary = [{k: (v if k in ("case", "params", "grid") else float(v)) for k, v in r.items()} for r in csv.DictReader(f)]
+        plot(load("docs/data/restoration.csv"), load("docs/data/restoration_cuts.csv"), summary)
+        return
     series, cuts, summary = [], [], []
     for case in a.cases.split(","):
         trace = Path(a.trace_dir) / f"restoration_{case}.mcap"
@@ -148,13 +158,14 @@ def main():
         w = csv.DictWriter(f, fieldnames=list(summary[0]))
         w.writeheader()
         w.writerows(summary)
+    print("wrote docs/data/restoration.csv, docs/data/restoration_cuts.csv, docs/data/restoration_summary.csv")
     plot(series, cuts, summary)
 
 
 def plot(series, cuts, summary):
     cases = [s["case"] for s in summary]
     times = sorted({float(c[1]) for c in cuts if c[0] == cases[0]})
-    fig = plt.figure(figsize=(13, 4.8 + 2.2 * len(cases)))
+    fig = plt.figure(figsize=(13, 4.4 + 1.75 * len(cases)))
     gs = fig.add_gridspec(1 + len(cases), len(times), height_ratios=[2.2] + [1] * len(cases))
     ax = fig.add_subplot(gs[0, :])
     for s in summary:
@@ -188,7 +199,7 @@ def plot(series, cuts, summary):
              ha="center", fontsize=8)
     fig.tight_layout(rect=(0, 0.02, 1, 1))
     fig.savefig("docs/restoration.png", dpi=110)
-    print("wrote docs/data/restoration.csv, docs/data/restoration_cuts.csv, docs/data/restoration_summary.csv, docs/restoration.png")
+    print("wrote docs/restoration.png")
 
 
 if __name__ == "__main__":
