@@ -6,13 +6,17 @@
 //! * `sphere_Z0.25`, `sphere_Zmax`: a sphere released off the axis (Fig. 18 b, c). The paper's
 //!   Z0 = 0.5 puts the sphere's surface on the wall when D = H/2; the scene requires 2Δx of
 //!   clearance, so the second case uses the largest Z0 that allows, (H/2 − R − 2)/(H/2)
-//!   (0.375 at R = 8).
+//!   (0.333 at R = 6, 0.375 at R = 8).
+//!
+//! Defaults (R = 6, t_end = 6, dt = 0.05, cut_times = 0,0.5,1,1.5,2,3,t_end) are those of the
+//! committed data; every case there is stopped by the fold watchdog before t* = 2.
+//! 36 s for all four on 2 shared cores.
 //!
 //! The membrane stiffness is set by G = μū/K¹, the dimensionless group that does not change
 //! with the resolution. Default G = 29.6: the paper's K¹ = 1.5e-5 at its D = 32, H = 64 with
 //! this code's pipe viscosity ν = 0.2 (the paper does not state its ν). `K1=...` overrides.
 //!
-//! `cargo run --release --example pipe [-- R=6 t_end=6 dt=0.1 G=29.6 extra='"mesh_level":4' cases=sphere_Z0,...]`
+//! `cargo run --release --example pipe [-- R=6 t_end=6 dt=0.05 G=29.6 extra='"mesh_level":4' cases=sphere_Z0,...]`
 //! Writes docs/data/pipe_series.csv, docs/data/pipe_cuts.csv (membrane cut by y = L_y/2 at
 //! `cut_times`, x relative to the centroid, z absolute, lattice units) and
 //! docs/data/pipe_summary.csv. With `cases=` the rows are appended.
@@ -65,16 +69,16 @@ const SERIES_HEADER_PIPE: &str = "case,shape,Z0,t,steps,xc_lat,xc,yc,zc,Z,d_xz,i
 const SUMMARY_HEADER: &str = "case,shape,Z0,R,mesh_level,vertices,domain,nu,Re,u_bar,G,K1,steps_per_t,t_end,steps,wall_s,MLUPS,fault";
 
 fn main() {
-    let r: f64 = arg("R").map_or(8.0, |s| s.parse().unwrap());
+    let r: f64 = arg("R").map_or(6.0, |s| s.parse().unwrap());
     let t_end: f64 = arg("t_end").map_or(6.0, |s| s.parse().unwrap());
-    let dt: f64 = arg("dt").map_or(0.1, |s| s.parse().unwrap());
+    let dt: f64 = arg("dt").map_or(0.05, |s| s.parse().unwrap());
     let stiffness = match arg("K1") {
         Some(k) => format!(r#""K1":{k}"#),
         None => format!(r#""G":{}"#, arg("G").unwrap_or("29.6".into())),
     };
     // extra scene keys, e.g. `extra='"mesh_level":4'`
     let extra = arg("extra").map_or(String::new(), |e| format!(",{e}"));
-    let cut_times: Vec<f64> = arg("cut_times").map_or(vec![0.0, t_end / 3.0, 2.0 * t_end / 3.0, t_end], |s| s.split(',').map(|x| x.parse().unwrap()).collect());
+    let cut_times: Vec<f64> = arg("cut_times").map_or(vec![0.0, 0.5, 1.0, 1.5, 2.0, 3.0, t_end], |s| s.split(',').map(|x| x.parse().unwrap()).collect());
     let h = 4.0 * r;
     let z_max = ((h / 2.0 - r - 2.0) / (h / 2.0) * 1000.0).floor() / 1000.0;
     let all: Vec<(String, &str, f64)> = vec![
