@@ -3,8 +3,8 @@
 //! * the K¹ pre-flight (`config::k1_limit`): just under runs and relaxes; just over is
 //!   refused with a message naming K1; well over (forced past the pre-flight by editing the
 //!   resolved `Scene`) really blows up and is stopped;
-//! * the mesh watchdog: an edge just over / just under 3 l0, a folded (inverted) cap / a
-//!   squashed one;
+//! * the mesh watchdog: an edge just over / just under 3 l0, a triangle folded over / a
+//!   squashed cap, a dimpled cap and a vertex pulled in;
 //! * the wall watchdog: a particle inside / just outside the wall layer;
 //! * the fluid speed: the pre-flight bound 0.1 + 0.5ν on `initial_velocity` (just over
 //!   refused, just under runs); the watchdog bound 1.5·(0.1 + 0.5ν) reached by a constant
@@ -118,12 +118,13 @@ fn k1_preflight_each_side() {
         assert_eq!(e.kind(), ErrorKind::InvalidInput);
         assert!(e.message().contains("K1") && e.message().contains(&format!("{limit:.4e}")), "{e}");
 
-        // Well over, forced past the pre-flight: the limit is real, the run blows up and stops.
+        // Well over, forced past the pre-flight: the limit is real, the membrane crumples and
+        // the fold watchdog stops it (measured: streamed at step 432, paper at step 8385).
         let mut sc = resolve(&scene(0.95 * limit)).unwrap();
         sc.body.as_mut().unwrap().k1 = 3.0 * limit;
         let mut s = Simulation::new(sc).unwrap();
         stretch(&mut s, 8.0, 1.05);
-        let e = s.run_steps(8000).expect_err("K1 = 3 limit must blow up");
+        let e = s.run_steps(12_000).expect_err("K1 = 3 limit must blow up");
         println!("  K1 = 3 limit (pre-flight bypassed): stopped after {} steps: {e}", s.observables().steps);
         assert_eq!(e.kind(), ErrorKind::Unstable);
         assert_stopped(&mut s);
@@ -170,13 +171,20 @@ fn edge_watchdog_each_side() {
 fn inverted_triangle_watchdog_each_side() {
     let json = periodic(1e-3, NU, 3.0, 2, 24);
     let (c, z0) = (12.0, 12.0 + 1.5);
-    // Valid: the cap above z0 squashed toward z0 (factor +0.5). Folded: the cap turned down
-    // through z0 into a dimple (factor −2), whose rim is a crease sharper than 90°, and the
-    // top vertex pushed through the surface to the centre.
-    let cases: [(&str, Box<dyn Fn(Vector3<f64>) -> Vector3<f64>>, bool); 3] = [
+    // Valid: the cap above z0 squashed toward z0 (factor +0.5); the cap turned down through
+    // z0 into a dimple (factor −2), whose rim is a sharp crease like the rim of a pipe
+    // parachute (which runs on stably); and the top vertex pulled in to the centre, a deep
+    // narrow dimple that does not cross the surface. Folded: one vertex put across its
+    // opposite edge, a triangle flipped flat onto its neighbour (cosine ≈ −1).
+    let s0 = sim(&json);
+    let [a, b, cc] = s0.triangles()[0].map(|i| s0.vertices()[i as usize]);
+    let m = 0.5 * (b + cc);
+    let flipped = m + (m - a) * 0.3;
+    let cases: [(&str, Box<dyn Fn(Vector3<f64>) -> Vector3<f64>>, bool); 4] = [
         ("cap squashed by 0.5", Box::new(move |r| if r.z > z0 { Vector3::new(r.x, r.y, z0 + 0.5 * (r.z - z0)) } else { r }), false),
-        ("cap folded into a dimple by -2", Box::new(move |r| if r.z > z0 { Vector3::new(r.x, r.y, z0 - 2.0 * (r.z - z0)) } else { r }), true),
-        ("top vertex pushed to the centre", Box::new(move |r| if r.z > c + 2.99 { Vector3::new(r.x, r.y, c) } else { r }), true),
+        ("cap folded into a dimple by -2", Box::new(move |r| if r.z > z0 { Vector3::new(r.x, r.y, z0 - 2.0 * (r.z - z0)) } else { r }), false),
+        ("a vertex across its opposite edge", Box::new(move |r| if r == a { flipped } else { r }), true),
+        ("top vertex pulled to the centre", Box::new(move |r| if r.z > c + 2.99 { Vector3::new(r.x, r.y, c) } else { r }), false),
     ];
     for (name, map, fails) in cases {
         let mut s = sim(&json);

@@ -116,6 +116,31 @@ fn inverted_triangle_is_reported() {
     }
 }
 
+#[test]
+fn crease_is_tolerated_up_to_the_limit() {
+    let (mut mesh, reference) = setup();
+    let e = 200;
+    let [a, b, c] = mesh.triangles[e];
+    // Fold a about bc by 120° (not flat): the normals of e and its neighbour across bc then
+    // meet at about 120° (cosine ≈ −0.5), a sharp crease but not a flat fold.
+    let (pb, pc) = (mesh.positions[b as usize], mesh.positions[c as usize]);
+    let axis = (pc - pb).normalize();
+    let rot = nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(axis), 120f64.to_radians());
+    let turned = pb + rot * (mesh.positions[a as usize] - pb);
+    let other = pb + rot.inverse() * (mesh.positions[a as usize] - pb);
+    // Take the rotation sense that bends a towards the inside of the sphere.
+    let centre = reference.positions.iter().fold(Vector3::zeros(), |s, p| s + p) / reference.positions.len() as f64;
+    mesh.positions[a as usize] = if (turned - centre).norm() < (other - centre).norm() { turned } else { other };
+    let lowest = reference.triangle_neighbours.iter().enumerate()
+        .flat_map(|(t, ns)| ns.iter().map(move |&f| (t, f as usize)))
+        .map(|(t, f)| mesh.normal(t).normalize().dot(&mesh.normal(f).normalize()))
+        .fold(1.0f64, f64::min);
+    assert!(lowest < -0.3 && lowest > -0.9, "the crease has cosine {lowest}");
+    assert!(check(&mesh, &reference, &WatchLimits::default()).is_ok(), "a crease of cosine {lowest} was reported");
+    let strict = WatchLimits { min_neighbour_cosine: 0.0, ..WatchLimits::default() };
+    assert!(matches!(check(&mesh, &reference, &strict), Err(MeshFault::Inverted { .. })));
+}
+
 fn reference_normal(r: &Reference, t: &[u32; 3]) -> Vector3<f64> {
     let [a, b, c] = t.map(|i| r.positions[i as usize]);
     (b - a).cross(&(c - a))

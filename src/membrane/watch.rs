@@ -6,12 +6,13 @@
 //! 2. every edge is shorter than `max_stretch · l_m0`;
 //! 3. no triangle has collapsed (`A_e < min_area_ratio · A_e0`);
 //! 4. no fold: the normals of two triangles that share an edge must not oppose
-//!    (`n_e · n_f < 0`, a dihedral turn of more than 90° across one edge). The test is
-//!    local, so a capsule that tumbles, tank-treads or turns into a deep parachute cup
-//!    (normals far from their rest direction while the surface stays smooth: the smallest
-//!    neighbour cosine of the pipe parachute is 0.44) is not reported, while a crumpling
-//!    surface, a crease or a flipped triangle is. The triangle reported is the one that
-//!    opposes most of its neighbours.
+//!    (`n_e · n_f < min_neighbour_cosine`, default −0.7: a turn of more than 134° across
+//!    one edge). The test is local, so a capsule that tumbles,
+//!    tank-treads or turns into a deep parachute cup (normals far from their rest direction)
+//!    is not reported, nor is the sharp crease of the cup's rim, while a flipped triangle or
+//!    a crumpled surface is. The triangle reported is the one that opposes most of its
+//!    neighbours. (A 90° test, cosine < 0, stopped every pipe run at t* ≈ 1–2 although they
+//!    run on stably to a steady cup.)
 //!
 //! An earlier version compared each normal with its reference normal rotated by the
 //! body's best-fit rotation; it stopped valid parachute shapes in the pipe.
@@ -29,6 +30,12 @@ pub struct WatchLimits {
     pub max_stretch: f64,
     /// Smallest allowed `A_e / A_e0` (default 1e-3).
     pub min_area_ratio: f64,
+    /// Smallest allowed cosine between the normals of two triangles that share an edge
+    /// (default −0.7: a turn of more than 134° across one edge). The pipe parachute's rear rim
+    /// creases beyond 90° (down to cosine −0.46 at G = 0.3, `examples/probe_crease.rs`) and
+    /// runs on stably to a steady cup, so a 90° test would stop valid runs; a triangle folded
+    /// over onto its neighbour has cosine ≈ −1.
+    pub min_neighbour_cosine: f64,
 }
 
 impl Default for WatchLimits {
@@ -36,6 +43,7 @@ impl Default for WatchLimits {
         WatchLimits {
             max_stretch: 3.0,
             min_area_ratio: 1e-3,
+            min_neighbour_cosine: -0.7,
         }
     }
 }
@@ -101,7 +109,7 @@ pub fn check(mesh: &Mesh, reference: &Reference, limits: &WatchLimits) -> Result
     check_finite(mesh)?;
     check_edges(mesh, reference, limits.max_stretch)?;
     check_areas(mesh, reference, limits.min_area_ratio)?;
-    check_orientation(mesh, reference)
+    check_orientation(mesh, reference, limits.min_neighbour_cosine)
 }
 
 impl Membrane {
@@ -152,7 +160,7 @@ fn check_areas(mesh: &Mesh, reference: &Reference, limit: f64) -> Result<(), Mes
     Ok(())
 }
 
-fn check_orientation(mesh: &Mesh, reference: &Reference) -> Result<(), MeshFault> {
+fn check_orientation(mesh: &Mesh, reference: &Reference, min_cosine: f64) -> Result<(), MeshFault> {
     // (number of neighbours it opposes, most negative cosine, triangle) of the worst one
     let mut worst: Option<(usize, f64, usize)> = None;
     for (triangle, neighbours) in reference.triangle_neighbours.iter().enumerate() {
@@ -161,7 +169,7 @@ fn check_orientation(mesh: &Mesh, reference: &Reference) -> Result<(), MeshFault
         let mut lowest = 1.0f64;
         for &f in neighbours {
             let cosine = n.dot(&mesh.normal(f as usize).normalize());
-            if cosine < 0.0 {
+            if cosine < min_cosine {
                 opposed += 1;
             }
             lowest = lowest.min(cosine);
