@@ -26,6 +26,7 @@
 //! | `threads` | worker threads | all cores |
 //! | `coupling_velocity` | particles move with `"streamed"` (u + F) or `"paper"` (u) | `"streamed"` |
 //! | `volume_correction` | restore V0 after each particle move (cancels the coupling's leak) | `true` |
+//! | `precision` | floating-point type of the fluid fields, `"f64"` or `"f32"` (membrane and outputs stay f64) | `"f64"` |
 
 use crate::error::{Error, Result};
 use crate::grid::{Boundary, Grid};
@@ -156,6 +157,56 @@ pub enum CouplingVelocity {
     Paper,
 }
 
+/// Floating-point type of the fluid fields and kernels ([`crate::real::Real`]). The
+/// membrane, the coupling weights, the observables and every reduction stay `f64`.
+///
+/// The scene key accepts exactly `"f64"` and `"f32"`; anything else is refused with a
+/// message that names the key and both values.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Precision {
+    /// Double precision (default).
+    #[default]
+    F64,
+    /// Single precision: half the memory traffic; the error against f64 is charted in
+    /// `docs/data/precision.csv` (`examples/evidence/precision.rs`).
+    F32,
+}
+
+impl Precision {
+    /// `"f64"` or `"f32"`, as in scene files and traces.
+    pub fn name(self) -> &'static str {
+        match self {
+            Precision::F64 => "f64",
+            Precision::F32 => "f32",
+        }
+    }
+
+    fn is_f64(&self) -> bool {
+        *self == Precision::F64
+    }
+}
+
+impl<'de> Deserialize<'de> for Precision {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct Name;
+        impl serde::de::Visitor<'_> for Name {
+            type Value = Precision;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str(r#"`precision` = "f64" or "f32""#)
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> std::result::Result<Precision, E> {
+                match v {
+                    "f64" => Ok(Precision::F64),
+                    "f32" => Ok(Precision::F32),
+                    _ => Err(E::custom(format!(r#"`precision` must be "f64" or "f32", got {v:?}"#))),
+                }
+            }
+        }
+        d.deserialize_str(Name)
+    }
+}
+
 /// A coordinate axis in scene files.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -217,6 +268,8 @@ pub struct SceneConfig {
     pub coupling_velocity: Option<CouplingVelocity>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub volume_correction: Option<bool>,
+    #[serde(skip_serializing_if = "Precision::is_f64")]
+    pub precision: Precision,
 }
 
 /// The embedded default scene: the paper's shear case G = 0.075 at the cheapest setting of
@@ -304,6 +357,8 @@ pub struct Scene {
     pub equilibration_steps: u64,
     /// Worker threads.
     pub threads: usize,
+    /// Floating-point type of the fluid.
+    pub precision: Precision,
 }
 
 /// Checks that `v` is finite and inside `(lo, hi)` (open) or `[lo, hi]` (closed).
@@ -458,6 +513,7 @@ impl Scene {
             None => std::thread::available_parallelism().map_or(1, |n| n.get()),
         };
         let equilibration_steps = c.equilibration_steps.unwrap_or(if phase_field { 200 } else { 0 });
+        let precision = c.precision;
         Ok(Scene {
             config,
             kind,
@@ -475,6 +531,7 @@ impl Scene {
             initial_velocity,
             equilibration_steps,
             threads,
+            precision,
         })
     }
 
