@@ -1,7 +1,9 @@
 //! The floating-point type of the fluid kernels.
 //!
 //! Every kernel is written once, generic over [`Real`]; the crate instantiates it for `f64`
-//! (the default, used by every front end) and `f32` (half the memory traffic).
+//! (the default) and `f32` (half the memory traffic), chosen per scene by the `precision`
+//! key ([`crate::config::Precision`]). Everything outside the fluid fields — the membrane,
+//! the coupling's interpolation weights, observables and reductions — stays `f64`.
 
 /// A floating-point scalar the kernels can run in.
 pub trait Real:
@@ -19,6 +21,10 @@ pub trait Real:
 {
     /// Name shown in traces and benchmark output ("f64" or "f32").
     const NAME: &'static str;
+    /// Nodes along x that the kernels compute together: one 256-bit AVX2 register of
+    /// values (4 × f64, 8 × f32); the kernels support 4 and 8. Any width gives the same bits;
+    /// it only sets the packing.
+    const LANES: usize;
     /// Converts a literal or a parameter given in `f64`.
     fn lit(v: f64) -> Self;
     /// Widens to `f64` for outputs and reductions.
@@ -27,6 +33,7 @@ pub trait Real:
 
 impl Real for f64 {
     const NAME: &'static str = "f64";
+    const LANES: usize = 4;
     #[inline(always)]
     fn lit(v: f64) -> Self {
         v
@@ -39,6 +46,7 @@ impl Real for f64 {
 
 impl Real for f32 {
     const NAME: &'static str = "f32";
+    const LANES: usize = 8;
     #[inline(always)]
     fn lit(v: f64) -> Self {
         v as f32

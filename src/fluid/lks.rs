@@ -147,12 +147,24 @@ pub(crate) unsafe fn put<R>(chunk: &mut [R], at: usize, v: R) {
     unsafe { *chunk.get_unchecked_mut(at) = v }
 }
 
-/// Runs `$body` over the padded x indices of `$range`, `LANES` nodes at a time and then one
-/// at a time for the tail, with `$w` bound to a `const usize` lane count.
+/// Runs `$body` over the padded x indices of `$range`, with `$w` bound to a `const usize`
+/// lane count: [`Real::LANES`] of type `$r` nodes at a time (8 for f32, 4 for f64), then 4,
+/// then one at a time for the tail. A lane count is a constant per loop, so each loop is a
+/// separate monomorphised body (the branch on `LANES` folds away); every lane does the same
+/// IEEE operations in the same order, so the width never changes a result.
 macro_rules! lanes_over {
-    ($range:expr, |$x:ident, $w:ident| $body:block) => {{
+    ($r:ty, $range:expr, |$x:ident, $w:ident| $body:block) => {{
         let range = $range;
         let mut $x = range.start;
+        if <$r as Real>::LANES == 2 * LANES {
+            while $x + 2 * LANES <= range.end {
+                {
+                    const $w: usize = 2 * LANES;
+                    $body
+                }
+                $x += 2 * LANES;
+            }
+        }
         while $x + LANES <= range.end {
             {
                 const $w: usize = LANES;
@@ -205,7 +217,7 @@ pub fn strain<R: Real>(grid: &Grid, flow: &Field<R>, out: &mut Field<R>) {
 fn strain_plane<R: Real>(grid: &Grid, flow: &Field<R>, off: &[isize; Q], plane: usize, z: usize, chunk: &mut [R]) {
     for y in grid.real_range(1) {
         // SAFETY: every lane is a real node of plane z.
-        lanes_over!(grid.real_range(0), |x, W| {
+        lanes_over!(R, grid.real_range(0), |x, W| {
             let s = unsafe { strain_lanes::<R, W>(flow, off, flow.index(x, y, z)) };
             for (k, v) in s.into_iter().enumerate() {
                 unsafe { store(chunk, plane, k, grid.in_plane(x, y), v) };
@@ -307,7 +319,7 @@ fn moment_plane<R: Real, V: Viscosity<R>>(c: &MomentInputs<'_, R, V>, z: usize, 
     let (grid, flow, strain_rate) = (c.grid, c.flow, c.strain_rate);
     for y in grid.real_range(1) {
         // SAFETY: every lane is a real node of plane z.
-        lanes_over!(grid.real_range(0), |x, W| {
+        lanes_over!(R, grid.real_range(0), |x, W| {
             let sat = strain_rate.index(x, y, z);
             let vat = z * grid.plane() + grid.in_plane(x, y);
             let div = unsafe { viscous_lanes::<R, V, W>(strain_rate, &c.soff, sat, c.mu, &c.voff, vat) };
@@ -452,7 +464,7 @@ unsafe fn gather_lanes<R: Real, const W: usize>(
 fn gather_plane<R: Real>(grid: &Grid, m: &Field<R>, off: &[isize; Q], z: usize, chunk: &mut [R]) {
     for y in grid.fluid_range(1) {
         // SAFETY: every lane is a fluid node of plane z.
-        lanes_over!(grid.fluid_range(0), |x, W| {
+        lanes_over!(R, grid.fluid_range(0), |x, W| {
             unsafe { gather_lanes::<R, W>(grid, m, off, chunk, [x, y, z]) };
         });
     }
@@ -475,7 +487,8 @@ fn plane_max_speed<R: Real>(grid: &Grid, plane: usize, chunk: &[R]) -> PlaneMax 
     best
 }
 
-/// Number of nodes along x that the kernels compute together.
+/// Nodes along x that the kernels compute together at least (f64's [`Real::LANES`]; f32
+/// runs twice as many, then this many for the row's tail).
 pub const LANES: usize = 4;
 
 /// Pass 3: streaming as a gather, Eqs. (2.11), (2.13), (2.14), at every fluid node.
