@@ -17,7 +17,7 @@
 use crate::config::{BodySpec, CouplingVelocity, Scene, SceneConfig, SceneKind, ShapeKind};
 use crate::coupling;
 use crate::error::{Error, ErrorKind, Result};
-use crate::fluid::{Fluid, FluidParams, NodeForce, StepReport};
+use crate::fluid::{FluidParams, FluidState, NodeForce, StepReport, Values, with_fluid};
 use crate::membrane::{Membrane, Mesh, Moduli, Shape, WatchLimits, measure};
 use crate::watchdog;
 use nalgebra::Vector3;
@@ -146,7 +146,7 @@ impl Drop for Workers {
 /// The simulation: scene, fluid, body, inputs, clock and watchdog state.
 pub struct Simulation {
     scene: Scene,
-    fluid: Fluid<f64>,
+    fluid: FluidState,
     body: Option<Body>,
     inputs: Inputs,
     obs: Observables,
@@ -166,8 +166,9 @@ impl Drop for Simulation {
     }
 }
 
-/// Version of the snapshot format written by [`Simulation::snapshot`].
-pub const SNAPSHOT_VERSION: u32 = 2;
+/// Version of the snapshot format written by [`Simulation::snapshot`] (3: fields tagged
+/// with their precision, f32 or f64).
+pub const SNAPSHOT_VERSION: u32 = 3;
 
 /// Everything needed to continue a run bit for bit.
 #[derive(Serialize, Deserialize)]
@@ -178,8 +179,9 @@ struct Snapshot {
     config: String,
     inputs: Inputs,
     obs: Observables,
-    flow: Vec<f64>,
-    phi: Option<Vec<f64>>,
+    /// The flow field in the scene's precision (the tag must match the scene's `precision`).
+    flow: Values,
+    phi: Option<Values>,
     positions: Option<Vec<[f64; 3]>>,
     node_forces: Option<Vec<([usize; 3], [f64; 3])>>,
     fault: Option<String>,
@@ -208,7 +210,7 @@ impl Simulation {
             phase_field: scene.phase_field,
             ..FluidParams::with_viscosity(scene.nu)
         };
-        let mut fluid = Fluid::new(scene.grid.clone(), params, phi0);
+        let mut fluid = FluidState::new(scene.precision, scene.grid.clone(), params, phi0);
         let u0 = scene.initial_velocity;
         if u0 != [0.0; 3] {
             fluid.set_velocity(|_| u0);
@@ -274,8 +276,8 @@ impl Simulation {
         self.fault.as_ref()
     }
 
-    /// The fluid (read-only).
-    pub fn fluid(&self) -> &Fluid<f64> {
+    /// The fluid (read-only), in the scene's precision.
+    pub fn fluid(&self) -> &FluidState {
         &self.fluid
     }
 
@@ -307,7 +309,7 @@ impl Simulation {
 
     fn apply_inputs(&mut self) {
         let uw = self.scene.wall_velocity * self.inputs.wall_velocity;
-        let p = &mut self.fluid.params;
+        let p = self.fluid.params_mut();
         p.wall_velocity = [[[0.0; 3]; 2]; 3];
         if self.scene.kind == SceneKind::Shear {
             p.wall_velocity[2] = [[-uw, 0.0, 0.0], [uw, 0.0, 0.0]];
@@ -402,12 +404,14 @@ impl Simulation {
     /// volume correction (the force buffer is free here: stage 3 overwrites it).
     fn move_particles(&mut self) {
         let Some(b) = self.body.as_mut() else { return };
-        for (v, r) in b.velocities.iter_mut().zip(&b.membrane.mesh.positions) {
-            *v = coupling::interpolate(&self.fluid, r);
-            if b.streamed_velocity {
-                *v += coupling::interpolate_force(&self.fluid.grid, &b.force_density, r);
+        with_fluid!(&self.fluid, fluid => {
+            for (v, r) in b.velocities.iter_mut().zip(&b.membrane.mesh.positions) {
+                *v = coupling::interpolate(fluid, r);
+                if b.streamed_velocity {
+                    *v += coupling::interpolate_force(&fluid.grid, &b.force_density, r);
+                }
             }
-        }
+        });
         for (r, v) in b.membrane.mesh.positions.iter_mut().zip(&b.velocities) {
             *r += v;
         }
@@ -422,7 +426,7 @@ impl Simulation {
         b.membrane.forces(&mut b.forces);
         b.node_forces.clear();
         for (r, f) in b.membrane.mesh.positions.iter().zip(&b.forces) {
-            coupling::spread(&self.fluid.grid, r, f, &mut b.node_forces);
+            coupling::spread(self.fluid.grid(), r, f, &mut b.node_forces);
         }
         if b.streamed_velocity {
             b.force_density.assign(&b.node_forces);
@@ -434,7 +438,7 @@ impl Simulation {
         watchdog::check_fluid(report, self.scene.nu, step)?;
         if let Some(b) = &self.body {
             b.membrane.check(&b.limits).map_err(|f| Error::new(ErrorKind::Unstable, format!("step {step}: {f}")))?;
-            watchdog::check_walls(&self.fluid.grid, &b.membrane.mesh.positions, step)?;
+            watchdog::check_walls(self.fluid.grid(), &b.membrane.mesh.positions, step)?;
         }
         Ok(())
     }
@@ -472,7 +476,7 @@ impl Simulation {
                 return Err(Error::out_of_range(&format!("xyz[{a}]"), xyz[a], &format!("finite, in [0, {}] on a walled axis", l[a])));
             }
         }
-        let u = coupling::interpolate(&self.fluid, &Vector3::from(xyz));
+        let u = with_fluid!(&self.fluid, f => coupling::interpolate(f, &Vector3::from(xyz)));
         Ok([u.x, u.y, u.z])
     }
 
@@ -500,12 +504,12 @@ impl Simulation {
 
     /// Real node counts `[nx, ny, nz]` of the fields returned below (walls included).
     pub fn field_shape(&self) -> [usize; 3] {
-        self.fluid.grid.n
+        self.fluid.grid().n
     }
 
     /// A copy of the velocity at every real node, C order `(x, y, z, component)`.
     pub fn velocity_field(&self) -> Vec<f64> {
-        let [nx, ny, nz] = self.fluid.grid.n;
+        let [nx, ny, nz] = self.fluid.grid().n;
         let mut out = Vec::with_capacity(nx * ny * nz * 3);
         for x in 0..nx {
             for y in 0..ny {
@@ -519,8 +523,10 @@ impl Simulation {
 
     /// A copy of φ at every real node, C order `(x, y, z)`, when φ is computed.
     pub fn phi_field(&self) -> Option<Vec<f64>> {
-        self.fluid.phase.as_ref()?;
-        let [nx, ny, nz] = self.fluid.grid.n;
+        if !self.fluid.has_phase() {
+            return None;
+        }
+        let [nx, ny, nz] = self.fluid.grid().n;
         let mut out = Vec::with_capacity(nx * ny * nz);
         for x in 0..nx {
             for y in 0..ny {
@@ -535,12 +541,12 @@ impl Simulation {
     /// The plane `y = j` (real node index): velocity, C order `(x, z, component)`, and φ
     /// `(x, z)` when computed.
     pub fn slice_y(&self, j: usize) -> Result<(Vec<f64>, Option<Vec<f64>>)> {
-        let [nx, ny, nz] = self.fluid.grid.n;
+        let [nx, ny, nz] = self.fluid.grid().n;
         if j >= ny {
             return Err(Error::out_of_range("j", j, &format!("0 ≤ j < {ny}")));
         }
         let mut u = Vec::with_capacity(nx * nz * 3);
-        let mut phi = self.fluid.phase.as_ref().map(|_| Vec::with_capacity(nx * nz));
+        let mut phi = self.fluid.has_phase().then(|| Vec::with_capacity(nx * nz));
         for x in 0..nx {
             for z in 0..nz {
                 u.extend_from_slice(&self.fluid.velocity([x, j, z]));
@@ -558,14 +564,16 @@ impl Simulation {
     }
 
     /// Serialises the full state (versioned, no pointers) for checkpoints and FMI states.
+    /// The fluid fields keep their precision, so f32 and f64 runs both continue bit for bit.
     pub fn snapshot(&self) -> Vec<u8> {
+        let (flow, phi) = self.fluid.values();
         let s = Snapshot {
             version: SNAPSHOT_VERSION,
             config: serde_json::to_string(&self.scene.config).expect("config serialises"),
             inputs: self.inputs,
             obs: self.obs,
-            flow: self.fluid.flow.data.clone(),
-            phi: self.fluid.phase.as_ref().map(|p| p.phi.data.clone()),
+            flow,
+            phi,
             positions: self.body.as_ref().map(|b| b.membrane.mesh.positions.iter().map(|p| [p.x, p.y, p.z]).collect()),
             node_forces: self.body.as_ref().map(|b| b.node_forces.iter().map(|n| (n.node, n.force)).collect()),
             fault: self.fault.as_ref().map(|e| e.message().to_string()),
@@ -597,25 +605,30 @@ impl Simulation {
         self.load(s)
     }
 
+    /// Checks every part of `s` against this simulation, then overwrites the state (nothing
+    /// changes on an error).
     fn load(&mut self, s: Snapshot) -> Result<()> {
         let bad = || Error::invalid("snapshot does not match the scene's sizes");
-        if s.flow.len() != self.fluid.flow.data.len() {
+        let (ours, theirs) = (self.fluid.precision(), s.flow.precision());
+        if ours != theirs {
+            return Err(Error::invalid(format!(
+                "snapshot fields are {} but the scene's `precision` is {}",
+                theirs.name(),
+                ours.name()
+            )));
+        }
+        let body_fits = match (&self.body, &s.positions, &s.node_forces) {
+            (Some(b), Some(pos), Some(_)) => pos.len() == b.membrane.mesh.positions.len(),
+            (None, None, None) => true,
+            _ => false,
+        };
+        if !body_fits || !self.fluid.load_values(s.flow, s.phi) {
             return Err(bad());
         }
-        self.fluid.flow.data = s.flow;
-        match (self.fluid.phase.as_mut(), s.phi) {
-            (Some(p), Some(phi)) if phi.len() == p.phi.data.len() => p.phi.data = phi,
-            (None, None) => {}
-            _ => return Err(bad()),
-        }
-        match (self.body.as_mut(), s.positions, s.node_forces) {
-            (Some(b), Some(pos), Some(nf)) if pos.len() == b.membrane.mesh.positions.len() => {
-                b.membrane.mesh.positions = pos.into_iter().map(Vector3::from).collect();
-                b.node_forces = nf.into_iter().map(|(node, force)| NodeForce { node, force }).collect();
-                b.force_density.assign(&b.node_forces);
-            }
-            (None, None, None) => {}
-            _ => return Err(bad()),
+        if let (Some(b), Some(pos), Some(nf)) = (self.body.as_mut(), s.positions, s.node_forces) {
+            b.membrane.mesh.positions = pos.into_iter().map(Vector3::from).collect();
+            b.node_forces = nf.into_iter().map(|(node, force)| NodeForce { node, force }).collect();
+            b.force_density.assign(&b.node_forces);
         }
         self.inputs = s.inputs;
         self.apply_inputs();

@@ -5,16 +5,22 @@
 //! strain-rate, moment and gather passes of the flow. Every pass is one rayon task per `z`
 //! plane and every reduction is summed plane by plane in a fixed order, so the result is
 //! bit-identical for any number of threads.
+//!
+//! [`Fluid`] is generic over its [`Real`] type; [`FluidState`] holds the f32 or the f64
+//! instantiation, as the scene's `precision` key chose.
 
 pub mod boundary;
 pub mod lks;
 pub mod phase;
+pub mod state;
 
 use crate::grid::{Boundary, Field, Grid};
 use crate::real::Real;
 use lks::{PerNode, PlaneMax, Uniform, flow, moment};
 use phase::Eos;
 use serde::{Deserialize, Serialize};
+pub(crate) use state::with_fluid;
+pub use state::{FluidState, Values};
 
 /// Physical parameters of the fluid, in lattice units.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
