@@ -18,7 +18,7 @@ pub struct SceneMsg {
     pub git_commit: String,
     /// Worker threads of the recorded run.
     pub threads: u64,
-    /// Floating-point precision of the kernels ("f64").
+    /// Floating-point precision of the fluid kernels (`"f64"` or `"f32"`, the scene's `precision`).
     pub precision: String,
     /// log_time nanoseconds per unit of scene time t*.
     pub log_time_ns_per_t: f64,

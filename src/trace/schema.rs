@@ -220,7 +220,7 @@ pub fn scene() -> Value {
             ("version", string()),
             ("git_commit", string()),
             ("threads", integer()),
-            ("precision", json!({ "const": "f64" })),
+            ("precision", json!({ "enum": ["f64", "f32"] })),
             ("log_time_ns_per_t", number()),
             ("start_time", number()),
             ("start_steps", integer()),

@@ -117,7 +117,7 @@ impl McapRecorder {
             version: env!("CARGO_PKG_VERSION").to_string(),
             git_commit: env!("CAPSULE_LBM_GIT_COMMIT").to_string(),
             threads: sim.scene().threads as u64,
-            precision: "f64".to_string(),
+            precision: sim.scene().precision.name().to_string(),
             log_time_ns_per_t: super::NS_PER_T,
             start_time: o.time,
             start_steps: o.steps,
