@@ -1,13 +1,16 @@
 //! Thread-count determinism of the fluid step: the same sheared two-fluid case (φ on,
-//! η = 2, node forces) in a rayon pool of 1 and of 2 threads gives bit-identical fields.
+//! η = 2, node forces) in a rayon pool of 1 and of 2 threads gives bit-identical fields, in
+//! f64 and in f32 (whose kernels run 8 lanes wide).
 
 use capsule_lbm::fluid::phase::Eos;
 use capsule_lbm::fluid::{Fluid, FluidParams, NodeForce};
 use capsule_lbm::grid::{Boundary::*, Grid};
+use capsule_lbm::real::Real;
 
 type Fields = (Vec<u64>, Vec<u64>, Vec<u64>);
 
-fn sheared_drop(threads: usize) -> Fields {
+/// Fields and step reports as bits (f32 values widened to f64, which is exact).
+fn sheared_drop<R: Real>(threads: usize) -> Fields {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
     pool.install(|| {
         let eos = Eos::default();
@@ -23,12 +26,13 @@ fn sheared_drop(threads: usize) -> Fields {
             body_force: [1e-6, 0.0, 0.0],
             wall_velocity,
         };
-        let grid = Grid::new([10, 8, 12], [Periodic, Periodic, Wall]);
+        // 13 nodes along x: f32 rows run 8 + 4 + 1 lanes, f64 rows 4 + 4 + 4 + 1.
+        let grid = Grid::new([13, 8, 12], [Periodic, Periodic, Wall]);
         let drop = move |x: [f64; 3]| {
             let d = ((x[0] - 4.7).powi(2) + (x[1] - 3.9).powi(2) + (x[2] - 6.2).powi(2)).sqrt();
             lo + (hi - lo) * 0.5 * (1.0 - ((d - 3.0) / 1.5).tanh())
         };
-        let mut f = Fluid::<f64>::new(grid.clone(), params, drop);
+        let mut f = Fluid::<R>::new(grid.clone(), params, drop);
         let forces = [
             NodeForce { node: [4, 4, 3], force: [2e-4, 1e-4, -1e-4] },
             NodeForce { node: [6, 2, 8], force: [-1e-4, 3e-4, 2e-4] },
@@ -53,19 +57,29 @@ fn sheared_drop(threads: usize) -> Fields {
     })
 }
 
-#[test]
-fn one_and_two_threads_give_bit_identical_fields() {
-    let (u1, phi1, r1) = sheared_drop(1);
-    let (u2, phi2, r2) = sheared_drop(2);
+fn one_and_two_threads_agree<R: Real>() {
+    let (u1, phi1, r1) = sheared_drop::<R>(1);
+    let (u2, phi2, r2) = sheared_drop::<R>(2);
     let differ = |a: &[u64], b: &[u64]| a.iter().zip(b).filter(|(x, y)| x != y).count();
     let (du, dphi, dr) = (differ(&u1, &u2), differ(&phi1, &phi2), differ(&r1, &r2));
     let umax = u1.chunks(4).map(|c| f64::from_bits(c[2]).abs()).fold(0.0, f64::max);
     eprintln!(
-        "1 vs 2 threads: {du} of {} flow values, {dphi} of {} φ values, {dr} of {} step reports differ; max |u_y| {umax:.2e}",
+        "{}: 1 vs 2 threads: {du} of {} flow values, {dphi} of {} φ values, {dr} of {} step reports differ; max |u_y| {umax:.2e}",
+        R::NAME,
         u1.len(),
         phi1.len(),
         r1.len()
     );
     assert!(umax > 1e-6, "no cross flow: the case does not exercise the forces");
     assert_eq!((du, dphi, dr), (0, 0, 0));
+}
+
+#[test]
+fn one_and_two_threads_give_bit_identical_fields() {
+    one_and_two_threads_agree::<f64>();
+}
+
+#[test]
+fn one_and_two_threads_give_bit_identical_fields_in_f32() {
+    one_and_two_threads_agree::<f32>();
 }

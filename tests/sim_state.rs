@@ -1,12 +1,19 @@
-//! Snapshots: a restored simulation continues bit for bit, also across thread counts.
+//! Snapshots: a restored simulation continues bit for bit, also across thread counts, in
+//! f64 and in f32.
 
+use capsule_lbm::config::Precision;
 use capsule_lbm::{Scene, SceneConfig, Simulation};
 
 const SCENE: &str = r#"{"scene":"shear","radius":4,"domain":[24,16,24],"G":0.1,"Re":0.1,"nu":0.1,"mesh_level":2}"#;
 
 fn sim(threads: usize) -> Simulation {
+    sim_in(threads, Precision::F64)
+}
+
+fn sim_in(threads: usize, precision: Precision) -> Simulation {
     let mut c = SceneConfig::from_json(Some(SCENE)).unwrap();
     c.threads = Some(threads);
+    c.precision = precision;
     Simulation::new(Scene::resolve(c).unwrap()).unwrap()
 }
 
@@ -44,5 +51,29 @@ fn garbage_state_is_refused_with_a_message() {
     assert!(err.message().contains("snapshot"), "{err}");
     let other = Simulation::from_json(Some(r#"{"scene":"shear","shape":"none","domain":[8,4,16],"wall_velocity":0.01,"nu":0.1}"#)).unwrap();
     let err = a.restore_into(&other.snapshot()).unwrap_err();
+    assert!(err.message().contains("different scene"), "{err}");
+}
+
+#[test]
+fn f32_snapshot_keeps_its_precision_and_continues_bit_for_bit() {
+    let mut a = sim_in(2, Precision::F32);
+    a.advance(0.05).unwrap();
+    let state = a.snapshot();
+    a.advance(0.05).unwrap();
+    let mut b = Simulation::restore(&state).unwrap();
+    assert_eq!(b.fluid().precision(), Precision::F32);
+    assert_eq!(b.snapshot(), state, "restore → snapshot reproduces the bytes");
+    b.advance(0.05).unwrap();
+    assert_eq!(bits(a.observables()), bits(b.observables()));
+    assert_eq!(a.velocity_field(), b.velocity_field());
+    let mut c = sim_in(1, Precision::F32);
+    c.restore_into(&state).unwrap();
+    c.advance(0.05).unwrap();
+    assert_eq!(bits(a.observables()), bits(c.observables()));
+    // The f32 fields take half the bytes, and an f64 scene refuses them.
+    let mut d = sim(1);
+    d.advance(0.05).unwrap();
+    assert_ne!(d.snapshot().len(), state.len());
+    let err = d.restore_into(&state).unwrap_err();
     assert!(err.message().contains("different scene"), "{err}");
 }
