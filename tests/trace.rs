@@ -210,3 +210,21 @@ fn exact_step_reaches_the_target_bit_for_bit() {
     }
     assert_eq!(trace::exact_step(1.0, 0.5), None);
 }
+
+/// An f32 scene records `"precision": "f32"` and replays bit for bit in f32.
+#[test]
+fn f32_scene_records_its_precision_and_replays() {
+    let path = tmp("f32.mcap");
+    let scene = SCENE.replace(r#""threads":2"#, r#""threads":2,"precision":"f32""#);
+    let mut sim = Simulation::from_json(Some(&scene)).unwrap();
+    trace::open(&mut sim, &path, &TraceOptions::default()).unwrap();
+    for _ in 0..2 {
+        sim.advance(DT).unwrap();
+    }
+    trace::close(&mut sim).unwrap();
+    let t = Trace::read(&path, false).unwrap();
+    assert_eq!(t.scene.precision, "f32");
+    let r = trace::replay(&t, Some(1)).unwrap();
+    assert_eq!(r.divergence, None);
+    assert_eq!(r.compared, 2);
+}
