@@ -1,7 +1,8 @@
 //! Benchmark of the step (not a timed test): `cargo bench --bench step`.
 //!
 //! Prints MLUPS (million fluid-node updates per second) of the fluid step on the paper's
-//! 120 × 60 × 120 shear domain for 1 and 2 threads, with η = 1 (φ skipped) and with φ on;
+//! 120 × 60 × 120 shear domain for 1 and 2 threads, with η = 1 (φ skipped) and with φ on,
+//! in f64 and in f32 (scene key `precision`);
 //! the cost at three domain sizes (linear in the node count); and the membrane's share of a
 //! step at the paper's mesh (level 3, 258 vertices) and at ~10k vertices.
 //! Set `CAPSULE_BENCH_QUICK=1` for a short run.
@@ -29,15 +30,17 @@ fn main() {
     let steps = if quick { 5 } else { 30 };
     println!("machine: {} threads available", std::thread::available_parallelism().map_or(1, |n| n.get()));
     println!("\n# fluid step, shear 120 x 60 x 120 (no body)");
-    println!("{:<28} {:>8} {:>10}", "case", "threads", "MLUPS");
+    println!("{:<28} {:>9} {:>8} {:>10}", "case", "precision", "threads", "MLUPS");
     for (name, phase) in [("eta = 1, phi skipped", "off"), ("phi on", "on")] {
-        for threads in [1, 2] {
-            let json = format!(
-                r#"{{"scene":"shear","shape":"none","domain":[120,60,120],"wall_velocity":0.01,"nu":0.1,"phase_field":"{phase}","equilibration_steps":0}}"#
-            );
-            let mut sim = scene(&json, threads);
-            let (mlups, _) = time_steps(&mut sim, steps);
-            println!("{name:<28} {threads:>8} {mlups:>10.1}");
+        for precision in ["f64", "f32"] {
+            for threads in [1, 2] {
+                let json = format!(
+                    r#"{{"scene":"shear","shape":"none","domain":[120,60,120],"wall_velocity":0.01,"nu":0.1,"phase_field":"{phase}","equilibration_steps":0,"precision":"{precision}"}}"#
+                );
+                let mut sim = scene(&json, threads);
+                let (mlups, _) = time_steps(&mut sim, steps);
+                println!("{name:<28} {precision:>9} {threads:>8} {mlups:>10.1}");
+            }
         }
     }
     println!("\n# cost against domain size (eta = 1, 2 threads)");
