@@ -187,6 +187,7 @@ fn malformed_json_unknown_keys_and_ranges_name_the_problem() {
         (r#"{"nu":2.0}"#, ["`nu`", "2"]),
         (r#"{"nu":"fast"}"#, ["scene JSON", "invalid type"]),
         (r#"{"radius":0.5}"#, ["`radius`", "0.5"]),
+        (r#"{"precision":"f16"}"#, ["`precision` must be \"f64\" or \"f32\"", "f16"]),
     ];
     for (json, words) in cases {
         let c = CString::new(json).unwrap();
@@ -388,6 +389,20 @@ fn abi_matches_the_rust_api_bit_for_bit() {
         (a - 1.0).abs() < 0.02 && (v - 1.0).abs() < 0.02,
         "A/A0 = {a}, V/V0 = {v}"
     );
+}
+
+#[test]
+fn f32_scene_runs_through_the_abi_as_through_the_rust_api() {
+    let json = capsule_scene(0.1).replace(r#""threads":1"#, r#""threads":1,"precision":"f32""#);
+    let sim = init(&json);
+    let mut reference = Simulation::from_json(Some(&json)).unwrap();
+    assert_eq!(reference.fluid().precision(), capsule_lbm::config::Precision::F32);
+    for _ in 0..2 {
+        assert_eq!(unsafe { capsule_do_step(sim, 0.025) }, OK);
+        reference.advance(0.025).unwrap();
+        assert_eq!(obs(sim), obs_of(&reference));
+    }
+    unsafe { capsule_free(sim) };
 }
 
 #[test]
