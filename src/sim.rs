@@ -11,7 +11,8 @@
 //!
 //! Scene time t* is the paper's (tΓ in shear, tū/D in the pipe). [`Simulation::advance`]
 //! runs whole lattice steps up to the requested time and carries the remainder, so repeated
-//! calls never drift. A blow-up stops the run with an [`ErrorKind::Unstable`] error, keeps the
+//! calls never drift. The fluid runs in the scene's `precision` (f64 or f32, a
+//! [`FluidState`]); the membrane, the coupling and the observables are f64 either way. A blow-up stops the run with an [`ErrorKind::Unstable`] error, keeps the
 //! last good observables, and every later step returns the same error.
 
 use crate::config::{BodySpec, CouplingVelocity, Scene, SceneConfig, SceneKind, ShapeKind};
