@@ -2,8 +2,8 @@
 //!
 //! The kernels exist once, generic over [`Real`]; this enum only picks which instantiation
 //! runs. Each method dispatches once per call (a whole step, one node read), never inside a
-//! kernel loop, and everything it returns is `f64`. `with_fluid!` (crate-internal) gives generic code the
-//! inner `Fluid<R>` directly (the coupling's interpolation, for instance).
+//! kernel loop, and everything it returns is `f64`. The crate-internal `with_fluid!` gives
+//! generic code the inner `Fluid<R>` directly (the coupling's interpolation, for instance).
 
 use super::{Fluid, FluidParams, NodeForce, StepReport};
 use crate::config::Precision;
