@@ -119,7 +119,8 @@ fn k1_preflight_each_side() {
         assert!(e.message().contains("K1") && e.message().contains(&format!("{limit:.4e}")), "{e}");
 
         // Well over, forced past the pre-flight: the limit is real, the membrane crumples and
-        // the fold watchdog stops it (measured: streamed at step 432, paper at step 8385).
+        // a mesh watchdog stops it (measured: streamed by a fold at step 446, paper by a
+        // collapsed triangle at step 9285).
         let mut sc = resolve(&scene(0.95 * limit)).unwrap();
         sc.body.as_mut().unwrap().k1 = 3.0 * limit;
         let mut s = Simulation::new(sc).unwrap();

@@ -6,7 +6,7 @@
 //! 2. every edge is shorter than `max_stretch · l_m0`;
 //! 3. no triangle has collapsed (`A_e < min_area_ratio · A_e0`);
 //! 4. no fold: the normals of two triangles that share an edge must not oppose
-//!    (`n_e · n_f < min_neighbour_cosine`, default −0.7: a turn of more than 134° across
+//!    (`n_e · n_f < min_neighbour_cosine`, default −0.9: a turn of more than 154° across
 //!    one edge). The test is local, so a capsule that tumbles,
 //!    tank-treads or turns into a deep parachute cup (normals far from their rest direction)
 //!    is not reported, nor is the sharp crease of the cup's rim, while a flipped triangle or
@@ -31,10 +31,11 @@ pub struct WatchLimits {
     /// Smallest allowed `A_e / A_e0` (default 1e-3).
     pub min_area_ratio: f64,
     /// Smallest allowed cosine between the normals of two triangles that share an edge
-    /// (default −0.7: a turn of more than 134° across one edge). The pipe parachute's rear rim
+    /// (default −0.9: a turn of more than 154° across one edge). The pipe parachute's rear rim
     /// creases beyond 90° (down to cosine −0.46 at G = 0.3, `examples/probe_crease.rs`) and
-    /// runs on stably to a steady cup, so a 90° test would stop valid runs; a triangle folded
-    /// over onto its neighbour has cosine ≈ −1.
+    /// runs on stably to a steady cup, and a biconcave disk in the pipe passes −0.7 and runs
+    /// on for 6 t*, so a stricter test would stop valid runs; a triangle folded over onto its
+    /// neighbour has cosine ≈ −1.
     pub min_neighbour_cosine: f64,
 }
 
@@ -43,7 +44,7 @@ impl Default for WatchLimits {
         WatchLimits {
             max_stretch: 3.0,
             min_area_ratio: 1e-3,
-            min_neighbour_cosine: -0.7,
+            min_neighbour_cosine: -0.9,
         }
     }
 }
