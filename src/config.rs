@@ -368,8 +368,14 @@ fn check(name: &str, v: f64, lo: f64, hi: f64, open_lo: bool) -> Result<f64> {
         Ok(v)
     } else {
         let l = if open_lo { "(" } else { "[" };
-        Err(Error::out_of_range(name, v, &format!("allowed {l}{lo}, {hi}]")))
+        Err(Error::out_of_range(name, v, &format!("allowed {l}{}, {}]", short(lo), short(hi))))
     }
+}
+
+/// `x` to six significant digits, without the binary noise of a computed bound
+/// (0.10120000000000001 → 0.1012).
+fn short(x: f64) -> String {
+    format!("{x:.5e}").parse::<f64>().map_or_else(|_| x.to_string(), |r| r.to_string())
 }
 
 /// Refuses a pair of keys given together.
