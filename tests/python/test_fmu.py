@@ -38,7 +38,7 @@ ROOT = Path(__file__).resolve().parents[2]
 # K1 = nu Gamma R / G = 2.5e-3 (below the ~3e-3 this explicit coupling tolerates).
 TINY = dict(radius=4.0, mesh_level=2, Lx=24, Ly=16, Lz=24, nu=0.1, Re=0.1, G=0.1)
 
-OUTPUTS = ["D_xz", "inclination", "centroid_x", "centroid_y", "centroid_z", "area", "volume", "max_velocity"]
+OUTPUTS = ["D_xz", "inclination", "centroid_x", "centroid_y", "centroid_z", "area", "volume", "max_velocity", "volume_added"]
 
 FMI2_CS_FUNCTIONS = """GetTypesPlatform GetVersion SetDebugLogging Instantiate FreeInstance SetupExperiment
 EnterInitializationMode ExitInitializationMode Terminate Reset GetReal GetInteger GetBoolean GetString

@@ -372,7 +372,8 @@ def test_trace_writes_an_mcap_file(tmp_path):
 # --- arrays -----------------------------------------------------------------------------------
 
 def test_mesh_arrays_shapes_dtypes_and_geometry():
-    sim = Simulation(SMALL)
+    # Without the volume correction, so that V/V0 moves and the numpy check below is not 1 == 1.
+    sim = Simulation({**SMALL, "volume_correction": False})
     v0, t = sim.vertices(), sim.triangles()
     assert v0.dtype == np.float64 and v0.ndim == 2 and v0.shape[1] == 3 and v0.flags.c_contiguous
     assert t.dtype == np.int64 and t.ndim == 2 and t.shape[1] == 3
@@ -394,8 +395,25 @@ def test_mesh_arrays_shapes_dtypes_and_geometry():
     assert sim.area == pytest.approx(a / a0, rel=1e-12, abs=0)
     assert sim.volume == pytest.approx(vol / vol0, rel=1e-12, abs=0)
     assert abs(sim.area - 1.0) > 1e-6 and abs(sim.volume - 1.0) > 1e-9  # not trivially 1 == 1
+    assert sim.volume_added == 0.0
     centroid = np.array(sim.centroid) * np.array([24, 16, 24])
     assert np.allclose(centroid, v.mean(axis=0), atol=0.05)
+
+
+def test_volume_correction_holds_the_mesh_volume():
+    plain = Simulation({**SMALL, "volume_correction": False})
+    held = Simulation(SMALL)  # the default corrects
+    t = held.triangles()
+    _, vol0 = mesh_area_volume(held.vertices(), t)
+    for _ in range(3):
+        plain.step(DT)
+        held.step(DT)
+    _, vol = mesh_area_volume(held.vertices(), t)
+    assert vol / vol0 == pytest.approx(1.0, abs=1e-12) and held.volume == pytest.approx(1.0, abs=1e-12)
+    lost = 1.0 - plain.volume  # early in this run the leak is outward: lost < 0
+    assert abs(lost) > 1e-9
+    # what the correction put back (signed) is the leak the uncorrected run shows, to first order
+    assert held.volume_added == pytest.approx(lost, rel=0.3)
 
 
 def test_field_arrays_shapes_copies_and_walls():
