@@ -4,9 +4,10 @@
 //! (default 8) for G = 0.3 … 0.01. Points past the K¹ pre-flight are refused, then run again
 //! with it bypassed (CAPSULE_NO_PREFLIGHT) to show what the refusal prevents.
 //!
-//! Each run is classified from the unwrapped inclination θ of the x–z major axis and the
-//! marker's angle φ_m about the centroid: "tumbling" if θ turns by more than π, otherwise
-//! "tank-treading" if φ_m turns by more than π while θ stays within ±π/2, else "steady".
+//! Each run is classified from the total turn of the unwrapped inclination θ of the x–z major
+//! axis and of the marker's angle φ_m about the centroid: "tumbling" if θ turns by more than
+//! π/2 (the whole body flips with the vorticity), "tank-treading" if θ turns by less than π/4
+//! while φ_m turns by more than π/2 (the membrane goes round a fixed shape), else "steady".
 //!
 //! `cargo run --release --example biconcave [-- t_end=8 cases=0.3,0.05]` (≈ 8 min on 2
 //! cores). Writes docs/data/biconcave_shear.csv and docs/data/biconcave_series.csv.
@@ -64,9 +65,10 @@ fn main() {
         }
         let theta = total_turn(run.samples.iter().map(|s| s.inclination), std::f64::consts::PI);
         let marker = total_turn(run.samples.iter().map(|s| s.marker_rel[2].atan2(s.marker_rel[0])), 2.0 * std::f64::consts::PI);
-        let motion = if theta.abs() > std::f64::consts::PI {
+        use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
+        let motion = if theta.abs() > FRAC_PI_2 {
             "tumbling"
-        } else if marker.abs() > std::f64::consts::PI {
+        } else if theta.abs() < FRAC_PI_4 && marker.abs() > FRAC_PI_2 {
             "tank-treading"
         } else {
             "steady"
