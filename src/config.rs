@@ -8,7 +8,7 @@
 //! | `scene` | `"shear"`, `"pipe"` or `"periodic"` | `"shear"` |
 //! | `domain` | `[Lx, Ly, Lz]` in Δx | shear `10R×5R×10R`; pipe `8R×4R×4R`; periodic `32³` |
 //! | `Re` | shear `ΓR²/ν`; pipe `H ū/ν` | shear 0.025; pipe 0.71 |
-//! | `nu` | viscosity μ_A (= ν, lattice units); at most 0.75 periodic, 0.4 shear, 0.3 pipe | shear 0.3; pipe 0.2; periodic 0.5 |
+//! | `nu` | viscosity μ_A (= ν, lattice units); at most 0.75 periodic, 0.4 shear, 0.3 pipe | shear 0.1; pipe 0.2; periodic 0.5 |
 //! | `viscosity_ratio` | η = μ_B/μ_A | 1 |
 //! | `phase_field` | `"auto"` (on iff η ≠ 1), `"on"` (also as an output), `"off"` | `"auto"` |
 //! | `wall_velocity` | shear u_w (instead of `Re`) | from `Re` |
@@ -54,7 +54,7 @@ pub fn nu_max(kind: SceneKind) -> f64 {
 fn default_nu(kind: SceneKind) -> f64 {
     match kind {
         SceneKind::Periodic => 0.5,
-        SceneKind::Shear => 0.3,
+        SceneKind::Shear => 0.1,
         SceneKind::Pipe => 0.2,
     }
 }
@@ -273,14 +273,15 @@ pub struct SceneConfig {
 }
 
 /// The embedded default scene: the paper's shear case G = 0.075 at the cheapest setting of
-/// the speed-against-accuracy chart (`docs/results.md` §4) whose D_xz(t* = 2) is within 3 %
-/// of the converged value (2.3 %): R = 6, ν = 0.3, Re = 0.1 (1200 lattice steps per t*).
+/// the speed-against-accuracy chart (`docs/results.md` §4) whose D_xz(t* = 2) is within 5 %
+/// of the lowest-ν run (4.9 %; the volume correction biases D low in proportion to ν, so
+/// ν = 0.3 is 12 % off): R = 6, ν = 0.1, Re = 0.1 (3600 lattice steps per t*).
 pub const EMBEDDED_DEFAULT: &str = r#"{
   "scene": "shear",
   "radius": 6,
   "G": 0.075,
   "Re": 0.1,
-  "nu": 0.3
+  "nu": 0.1
 }"#;
 
 impl SceneConfig {

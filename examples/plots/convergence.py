@@ -1,6 +1,6 @@
 """Speed against accuracy: |D − D_ref|/D_ref at t* = 2 and t* = 3 (G = 0.075, Re = 0.1)
-against wall time, log axes, Pareto front marked. D_ref: the finest run (largest R, then
-smallest nu). A Richardson estimate in R is made only if D is monotone in R.
+against wall time, log axes, Pareto front marked. D_ref: the run with the smallest nu, then
+the largest R (with the volume correction, nu biases D more than R does). A Richardson estimate in R is made only if D is monotone in R.
 Usage: .venv/bin/python examples/plots/convergence.py
 Writes docs/speed_accuracy.png and docs/data/speed_accuracy.csv."""
 import csv
@@ -18,8 +18,8 @@ for r in rs:
     r["R"] = float(r["R"]); r["nu"] = float(r["nu"]); r["wall"] = float(r["wall_s"])
     r["D2"] = float(r["D_t2"]); r["D3"] = float(r["D_t3"]) if float(r["t_end"]) > 2.99 else float("nan")
     r["wall"] = r["wall"] * 3.0 / float(r["t_end"])  # wall time to t* = 3 (scaled where the run stopped earlier)
-finest = max(rs, key=lambda r: (r["R"], -r["nu"]))
-finest3 = max([r for r in rs if np.isfinite(r["D3"])], key=lambda r: (r["R"], -r["nu"]))
+finest = max(rs, key=lambda r: (-r["nu"], r["R"]))  # the ν bias of the volume correction dominates
+finest3 = max([r for r in rs if np.isfinite(r["D3"])], key=lambda r: (-r["nu"], r["R"]))
 nu0 = finest["nu"]
 byR = sorted([r for r in rs if r["nu"] == nu0], key=lambda r: r["R"])
 notes = []

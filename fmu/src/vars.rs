@@ -346,11 +346,11 @@ pub const VARS: &[Var] = &[
     param(
         Id::Nu,
         "nu",
-        Start::Real(0.3),
+        Start::Real(0.1),
         Some("dx2/dt"),
         Zero,
         Some("nu"),
-        "Viscosity mu_A of the outer fluid in lattice units, (0, 0.75] periodic, (0, 0.4] shear, (0, 0.3] pipe; 0 = the scene's default (shear 0.3, pipe 0.2, periodic 0.5)",
+        "Viscosity mu_A of the outer fluid in lattice units, (0, 0.75] periodic, (0, 0.4] shear, (0, 0.3] pipe; 0 = the scene's default (shear 0.1, pipe 0.2, periodic 0.5)",
     ),
     param(
         Id::TracePath,
