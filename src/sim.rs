@@ -95,6 +95,9 @@ struct Body {
     force_density: coupling::ForceDensity,
     /// Whether V0 is restored after each move ([`Membrane::restore_volume`]).
     volume_correction: bool,
+    /// The volume the correction put back in the current step, added to
+    /// [`Observables::volume_added`] only when the step passes the watchdog.
+    volume_restored: f64,
     /// K¹ over the pre-flight's explicit-coupling limit, quoted by the mesh watchdog so
     /// that a fault can be told apart as "too soft" (small) or "too stiff" (near 1).
     k1_fraction: f64,
@@ -392,6 +395,7 @@ impl Simulation {
         let verdict = self.check(&report, step);
         if verdict.is_ok() {
             self.obs.steps = step;
+            self.obs.volume_added += self.body.as_ref().map_or(0.0, |b| b.volume_restored);
             self.measure(Some(&report));
         }
         let t4 = Instant::now();
@@ -420,7 +424,7 @@ impl Simulation {
             *r += v;
         }
         if b.volume_correction {
-            self.obs.volume_added += b.membrane.restore_volume(&mut b.forces);
+            b.volume_restored = b.membrane.restore_volume(&mut b.forces);
         }
     }
 
@@ -679,6 +683,7 @@ fn make_body(spec: &BodySpec, grid: &crate::grid::Grid, nu: f64) -> Body {
         streamed_velocity: spec.coupling == CouplingVelocity::Streamed,
         force_density: coupling::ForceDensity::new(grid),
         volume_correction: spec.volume_correction,
+        volume_restored: 0.0,
         k1_fraction: spec.k1 / crate::config::k1_limit(spec.coupling, nu, mesh_edge),
     }
 }
