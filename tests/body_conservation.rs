@@ -59,10 +59,9 @@ fn check(t_end: f64) {
     let (p, c) = (plain.last().unwrap(), corrected.last().unwrap());
     assert!(p.d_xz > 0.2, "not a large deformation: D = {}", p.d_xz);
 
-    // The scheme alone.
+    // The scheme alone: φ, and the correction really off.
     let worst = plain.iter().map(|o| (o.volume - 1.0).abs()).fold(0.0, f64::max);
     println!("uncorrected: max |V/V0 − 1| = {worst:.2e} (paper: 2.1 %); max |Φ/Φ0 − 1| = {:.2e} (paper: 0.35 %)", phi_drift(&plain));
-    assert!(worst < 0.021, "V/V0 left 2.1 % without the correction: {worst}");
     assert!(plain.iter().all(|o| o.volume_added == 0.0), "the correction ran although it is off");
     assert!(phi_drift(&plain) < 0.0035, "φ total changed by {}", phi_drift(&plain));
 
@@ -81,6 +80,9 @@ fn check(t_end: f64) {
         let rel = (a.d_xz - b.d_xz).abs() / a.d_xz;
         assert!(rel < 0.01, "t* {:.1}: D {} uncorrected vs {} corrected", a.time, a.d_xz, b.d_xz);
     }
+
+    // Last, the paper's bound on the scheme alone.
+    assert!(worst < 0.021, "V/V0 left 2.1 % without the correction: {worst}");
 }
 
 #[test]
@@ -88,6 +90,9 @@ fn volume_and_phi_are_conserved_at_g_0_3() {
     check(1.2);
 }
 
+/// KNOWN FAILURE (ignored): to t* = 3 the uncorrected scheme leaks 3.9 % (measured), past the
+/// paper's 2.1 %; everything else holds (φ total 5.6e-4, the corrected volume, the two leaks
+/// agree). The leak is the defect that the default volume correction cancels.
 #[test]
 #[ignore]
 fn volume_and_phi_are_conserved_at_g_0_3_long() {
