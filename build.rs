@@ -16,13 +16,15 @@ fn main() {
     let commit = git(&["rev-parse", "HEAD"]).unwrap_or_else(|| "unknown".to_string());
     println!("cargo:rustc-env=CAPSULE_LBM_GIT_COMMIT={commit}");
     println!("cargo:rerun-if-changed=build.rs");
-    // Rebuild when HEAD moves (a commit, a checkout); these paths also work in a worktree.
-    for p in ["HEAD", "packed-refs"] {
-        if let Some(path) = git(&["rev-parse", "--git-path", p]) {
+    // Rebuild when HEAD moves (a commit, a checkout: the reflog grows); these paths also work
+    // in a worktree. Only files that exist are named: cargo counts a missing one as changed
+    // on every build, which would rebuild the core in each cargo call (a checkout may have
+    // no packed-refs, or only a packed branch ref).
+    let refs = git(&["symbolic-ref", "-q", "HEAD"]);
+    let paths = ["HEAD", "logs/HEAD", "packed-refs"].into_iter().map(str::to_string).chain(refs);
+    for p in paths {
+        if let Some(path) = git(&["rev-parse", "--git-path", &p]).filter(|p| std::path::Path::new(p).exists()) {
             println!("cargo:rerun-if-changed={path}");
         }
-    }
-    if let Some(r) = git(&["symbolic-ref", "-q", "HEAD"]).and_then(|r| git(&["rev-parse", "--git-path", &r])) {
-        println!("cargo:rerun-if-changed={r}");
     }
 }

@@ -24,10 +24,11 @@ mod status;
 pub use status::CapsuleStatus;
 
 use boundary::{copy_message, need, opt_str, put, with_mut, with_ref};
+use lbm::host::Poison;
 use lbm::interface::OUTPUTS;
 use lbm::sim::Simulation;
 use status::Fail;
-use std::cell::{Cell, RefCell};
+use std::cell::RefCell;
 use std::ffi::{CString, c_char};
 
 /// ABI version of this header: `major << 16 | minor`. The major number changes when an
@@ -63,18 +64,15 @@ pub struct CapsuleSim {
     sim: Simulation,
     /// Message of the last failed call ("" before any failure).
     last_error: RefCell<CString>,
-    /// Set when a step blew up: steps are refused until freed.
-    blown_up: Cell<bool>,
-    /// The message of a call that panicked: the state may be half-updated, so every later
-    /// call is refused.
-    poisoned: RefCell<Option<String>>,
+    /// Set by a call that panicked: the state may be half-updated, so every later call is
+    /// refused.
+    poison: Poison,
 }
 
 impl CapsuleSim {
     /// Wraps `sim` as a C instance.
     pub fn new(sim: Simulation) -> Self {
-        let blown_up = Cell::new(sim.fault().is_some());
-        CapsuleSim { sim, last_error: RefCell::new(CString::default()), blown_up, poisoned: RefCell::new(None) }
+        CapsuleSim { sim, last_error: RefCell::new(CString::default()), poison: Poison::default() }
     }
 
     /// The simulation (for Rust code that shares an instance with C code).
@@ -87,18 +85,19 @@ impl CapsuleSim {
         &mut self.sim
     }
 
-    /// Whether a step blew up (steps are then refused until the instance is freed).
+    /// Whether a step blew up (the simulation's fault; steps are then refused, and states
+    /// too, until the instance is freed).
     pub fn is_blown_up(&self) -> bool {
-        self.blown_up.get()
+        self.sim.fault().is_some()
     }
 
     /// Whether a call panicked (every call is then refused).
     pub fn is_poisoned(&self) -> bool {
-        self.poisoned.borrow().is_some()
+        self.poison.reason().is_some()
     }
 
     fn refuse_if_poisoned(&self) -> Result<(), Fail> {
-        if let Some(first) = self.poisoned.borrow().as_deref() {
+        if let Some(first) = self.poison.reason() {
             return Err(Fail::new(
                 CapsuleStatus::Panic,
                 format!("the instance is unusable since an earlier call panicked; free it ({first})"),
@@ -108,8 +107,8 @@ impl CapsuleSim {
     }
 
     fn refuse_if_blown_up(&self) -> Result<(), Fail> {
-        if self.blown_up.get() {
-            let why = self.sim.fault().map_or_else(|| "unknown reason".to_string(), |e| e.message().to_string());
+        if let Some(fault) = self.sim.fault() {
+            let why = fault.message();
             return Err(Fail::new(
                 CapsuleStatus::Unstable,
                 format!("the run blew up and refuses further steps until the instance is freed ({why})"),
@@ -125,7 +124,7 @@ impl CapsuleSim {
             Err(f) => {
                 let message = format!("{name}: {}", f.message);
                 if f.panicked {
-                    self.poisoned.borrow_mut().get_or_insert_with(|| message.clone());
+                    self.poison.set(&message);
                 }
                 self.set_error(&message);
                 f.status as i32
@@ -135,13 +134,6 @@ impl CapsuleSim {
 
     fn set_error(&self, message: &str) {
         *self.last_error.borrow_mut() = c_string_lossy(message);
-    }
-
-    /// Updates the blown-up flag after a call that may have stepped or loaded a state.
-    fn note_fault(&self) {
-        if self.sim.fault().is_some() {
-            self.blown_up.set(true);
-        }
     }
 }
 
@@ -280,7 +272,6 @@ pub unsafe extern "C" fn capsule_do_step(sim: *mut CapsuleSim, dt: f64) -> i32 {
     with_mut("capsule_do_step", unsafe { sim.as_mut() }, |h| {
         h.refuse_if_blown_up()?;
         let r = h.sim.advance(dt);
-        h.note_fault();
         Ok(r?)
     })
 }
@@ -296,7 +287,6 @@ pub unsafe extern "C" fn capsule_run_steps(sim: *mut CapsuleSim, n: u64) -> i32 
     with_mut("capsule_run_steps", unsafe { sim.as_mut() }, |h| {
         h.refuse_if_blown_up()?;
         let r = h.sim.run_steps(n);
-        h.note_fault();
         Ok(r?)
     })
 }
@@ -596,7 +586,7 @@ pub unsafe extern "C" fn capsule_state_load(sim: *mut CapsuleSim, buf: *const u8
     // SAFETY: `sim` is NULL or a live instance used by this thread only (the contract).
     with_mut("capsule_state_load", unsafe { sim.as_mut() }, |h| {
         need(buf, "buf")?;
-        if h.blown_up.get() {
+        if h.is_blown_up() {
             return Err(Fail::new(
                 CapsuleStatus::WrongState,
                 "the instance has blown up and stays so until freed; load the state into a fresh instance",
@@ -605,7 +595,6 @@ pub unsafe extern "C" fn capsule_state_load(sim: *mut CapsuleSim, buf: *const u8
         // SAFETY: non-NULL with `len` readable bytes by the contract.
         let bytes = unsafe { std::slice::from_raw_parts(buf, len) };
         let r = h.sim.restore_into(bytes);
-        h.note_fault();
         Ok(r?)
     })
 }

@@ -32,7 +32,7 @@ unsafe fn guard(c: Component, function: &str, f: impl FnOnce(&mut Instance) -> R
         return fmi2::ERROR;
     }
     let inst = unsafe { &mut *p };
-    if let Some(why) = &inst.poisoned {
+    if let Some(why) = inst.poison.reason() {
         inst.log(fmi2::ERROR, &format!("{function}: the instance is unusable after an internal error: {why}"));
         return fmi2::ERROR;
     }
@@ -47,7 +47,7 @@ unsafe fn guard(c: Component, function: &str, f: impl FnOnce(&mut Instance) -> R
         Err(panic) => {
             let why = format!("internal panic in {function}: {}", capsule_lbm::host::panic_message(panic.as_ref()));
             inst.log(fmi2::ERROR, &why);
-            inst.poisoned = Some(why);
+            inst.poison.set(&why);
             fmi2::ERROR
         }
     }

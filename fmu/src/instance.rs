@@ -75,10 +75,8 @@ pub struct Instance {
     dirty: bool,
     mode: Mode,
     start_time: f64,
-    /// The run cannot go on (a blow-up): reported as fmi2Terminated.
-    stopped: bool,
     /// Set by a panic caught at the boundary; every later call but free fails.
-    pub poisoned: Option<String>,
+    pub poison: capsule_lbm::host::Poison,
     /// Strings returned by fmi2GetString, valid until the next call.
     strings: Vec<CString>,
     /// Resource folder from fmuResourceLocation (the FMU ships no resources; kept for logs).
@@ -91,6 +89,7 @@ pub struct SavedState {
     guid: String,
     values: Vec<Value>,
     start_time: f64,
+    /// Whether the run had blown up (informative: the snapshot carries the fault itself).
     stopped: bool,
     initialized: bool,
     #[serde(skip)]
@@ -153,8 +152,7 @@ impl Instance {
             dirty: true,
             mode: Mode::Instantiated,
             start_time: 0.0,
-            stopped: false,
-            poisoned: None,
+            poison: Default::default(),
             strings: Vec::new(),
             resource_dir,
         }
@@ -373,7 +371,7 @@ impl Instance {
 
     /// fmi2DoStep.
     pub fn do_step(&mut self, current: f64, h: f64) -> R<()> {
-        if self.stopped {
+        if self.stopped() {
             return Err(error(format!(
                 "the run stopped at t = {} and cannot continue: {}",
                 self.time(),
@@ -402,7 +400,6 @@ impl Instance {
             Err(e) => {
                 self.mode = Mode::Error;
                 if e.kind() == ErrorKind::Unstable {
-                    self.stopped = true;
                     Err(error(format!(
                         "the simulation blew up in the step from t = {t} to {}: {}",
                         current + h,
@@ -441,7 +438,6 @@ impl Instance {
         self.dirty = true;
         self.mode = Mode::Instantiated;
         self.start_time = 0.0;
-        self.stopped = false;
         closed
     }
 
@@ -459,9 +455,9 @@ impl Instance {
         self.time()
     }
 
-    /// Whether the slave cannot go on (fmi2Terminated).
+    /// Whether the slave cannot go on (fmi2Terminated): the simulation's fault, a blow-up.
     pub fn stopped(&self) -> bool {
-        self.stopped
+        self.sim.as_ref().is_some_and(|s| s.fault().is_some())
     }
 
     /// fmi2GetFMUstate.
@@ -475,7 +471,7 @@ impl Instance {
             guid: crate::xml::guid().to_string(),
             values: self.values.clone(),
             start_time: self.start_time,
-            stopped: self.stopped,
+            stopped: self.stopped(),
             initialized,
             snapshot,
         })
@@ -502,7 +498,6 @@ impl Instance {
         self.values = s.values.clone();
         self.dirty = false;
         self.start_time = s.start_time;
-        self.stopped = s.stopped;
         if s.initialized && matches!(self.mode, Mode::Error | Mode::StepComplete) {
             self.mode = Mode::StepComplete;
         }

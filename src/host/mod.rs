@@ -41,9 +41,9 @@ impl Poison {
         self.0.lock().unwrap_or_else(|e| e.into_inner()).clone()
     }
 
-    /// Marks the instance unusable.
+    /// Marks the instance unusable; the first reason given is kept.
     pub fn set(&self, why: &str) {
-        *self.0.lock().unwrap_or_else(|e| e.into_inner()) = Some(why.to_string());
+        self.0.lock().unwrap_or_else(|e| e.into_inner()).get_or_insert_with(|| why.to_string());
     }
 
     /// `Err` naming the panic if the instance is poisoned.

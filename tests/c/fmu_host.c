@@ -12,6 +12,8 @@
  * checks the error paths: wrong GUID, invalid parameter, NULL instance, unsupported call,
  * state get/set/serialize. Exits 0 when every check passes, 1 with a message otherwise.
  *
+ * Environment: FMU_HOST_KEEP_LOADED=1 skips the final dlclose (for valgrind's leak check).
+ *
  * Build: gcc -std=c99 -Wall -Wextra -I <fmpy>/c-code fmu_host.c -o fmu_host -ldl
  */
 #define _POSIX_C_SOURCE 200809L
@@ -235,7 +237,9 @@ int main(int argc, char **argv) {
         fmi.FreeInstance(c);
     }
 
-    dlclose(lib);
+    /* With FMU_HOST_KEEP_LOADED set the library stays loaded, so that valgrind counts its
+     * process-wide statics as reachable and reports only memory that instances leak. */
+    if (!getenv("FMU_HOST_KEEP_LOADED")) dlclose(lib);
     if (failures) {
         fprintf(stderr, "fmu_host: %d checks failed\n", failures);
         return 1;

@@ -422,13 +422,6 @@ def test_trace_recorded_through_the_fmu_reads_and_replays(unzipdir, md, tmp_path
 # ---- repeated loading ----------------------------------------------------------------------------
 
 
-def rss_kib():
-    for line in Path("/proc/self/status").read_text().splitlines():
-        if line.startswith("VmRSS:"):
-            return int(line.split()[1])
-    raise AssertionError("no VmRSS")
-
-
 def threads():
     return len(os.listdir("/proc/self/task"))
 
@@ -436,10 +429,9 @@ def threads():
 def test_load_run_unload_50_times(unzipdir, md):
     """fmpy-style use: load the library, run, free, dlclose; 50 times. No worker thread may
     outlive its instance, dlclose must really unload the library (nothing of it is left
-    running or registered), and memory must not grow with the count."""
+    running or registered). Leaks are checked by valgrind in `test_c_host_leaks_nothing`."""
     so = os.path.join(unzipdir, "binaries", "linux64", "capsule_lbm.so")
     base_threads = threads()
-    rss = []
     for k in range(50):
         i = Instance(unzipdir, md, name=f"run{k}")
         i.init(**TINY)
@@ -448,32 +440,37 @@ def test_load_run_unload_50_times(unzipdir, md):
         i.close()
         assert threads() == base_threads, f"run {k}: worker threads outlived the instance"
         assert so not in Path("/proc/self/maps").read_text(), f"run {k}: the library stayed loaded after dlclose"
-        rss.append(rss_kib())
-    growth = rss[-1] - rss[9]
-    # One instance of this scene holds 2.3 MiB of lattice fields alone (26*18*26 padded nodes
-    # x 24 doubles), so leaking one instance in 20 runs would add > 4 MiB over runs 10..50.
-    # Measured growth: under 0.1 MiB.
-    assert growth < 4 * 1024, f"RSS grew by {growth} KiB over runs 10..50: {rss}"
 
 
 # ---- a C host on the official headers ---------------------------------------------------------
 
 
-def test_c_host_drives_the_fmu(unzipdir, md, tmp_path):
+@pytest.fixture(scope="module")
+def fmu_host(tmp_path_factory):
+    """tests/c/fmu_host.c built against fmpy's copy of the official FMI 2.0 headers."""
     gcc = shutil.which("gcc")
     assert gcc, "gcc is needed (tests/run_all.sh installs it)"
     headers = Path(fmpy.__file__).parent / "c-code"
     assert (headers / "fmi2Functions.h").is_file()
-    exe = tmp_path / "fmu_host"
+    exe = tmp_path_factory.mktemp("host") / "fmu_host"
+    source = str(ROOT / "tests" / "c" / "fmu_host.c")
     build = subprocess.run(
-        [gcc, "-std=c99", "-Wall", "-Wextra", "-Werror", "-I", str(headers), str(ROOT / "tests" / "c" / "fmu_host.c"), "-o", str(exe), "-ldl"],
+        [gcc, "-std=c99", "-g", "-Wall", "-Wextra", "-Werror", "-I", str(headers), source, "-o", str(exe), "-ldl"],
         capture_output=True,
         text=True,
     )
     assert build.returncode == 0, build.stderr
+    return exe
+
+
+def host_args(unzipdir, md):
     so = Path(unzipdir) / "binaries" / "linux64" / "capsule_lbm.so"
     refs = [f"{v.name}={v.valueReference}" for v in md.modelVariables]
-    run = subprocess.run([str(exe), str(so), md.guid, (Path(unzipdir) / "resources").as_uri(), *refs], capture_output=True, text=True, timeout=300)
+    return [str(so), md.guid, (Path(unzipdir) / "resources").as_uri(), *refs]
+
+
+def test_c_host_drives_the_fmu(unzipdir, md, fmu_host):
+    run = subprocess.run([str(fmu_host), *host_args(unzipdir, md)], capture_output=True, text=True, timeout=300)
     assert run.returncode == 0, run.stderr
     assert "all checks passed" in run.stderr
     rows = [[float(x) for x in line.split()] for line in run.stdout.splitlines()]
@@ -487,3 +484,19 @@ def test_c_host_drives_the_fmu(unzipdir, md, tmp_path):
     i.close()
     assert len(rows) == 4
     assert np.array_equal(np.array(rows)[:, 1:], np.array(ours)[:, 1:])
+
+
+def test_c_host_leaks_nothing(unzipdir, md, fmu_host):
+    """Every path of the C host (instances, steps, states saved, restored, serialized and
+    corrupted, failed initialization) under valgrind's memcheck: no invalid access, and
+    nothing definitely or indirectly lost. The library stays loaded to the end
+    (FMU_HOST_KEEP_LOADED), so that its process-wide statics count as reachable."""
+    valgrind = shutil.which("valgrind")
+    assert valgrind, "valgrind is needed (tests/run_all.sh installs it)"
+    flags = ["--error-exitcode=1", "--leak-check=full", "--show-leak-kinds=definite,indirect"]
+    flags.append("--errors-for-leak-kinds=definite,indirect")
+    env = dict(os.environ, FMU_HOST_KEEP_LOADED="1")
+    run = subprocess.run([valgrind, *flags, str(fmu_host), *host_args(unzipdir, md)], capture_output=True, text=True, timeout=600, env=env)
+    assert run.returncode == 0, run.stderr[-4000:]
+    assert "all checks passed" in run.stderr
+    assert "definitely lost: 0 bytes" in run.stderr or "All heap blocks were freed" in run.stderr, run.stderr[-2000:]
