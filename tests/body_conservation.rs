@@ -21,6 +21,8 @@
 //! `cargo test --release --test body_conservation -- --nocapture`
 //! Longer (t* = 3): `cargo test --release --test body_conservation -- --ignored --nocapture`
 
+mod common;
+
 use capsule_lbm::{Observables, Simulation};
 
 /// Samples every 0.1 t* of the G = 0.3 run to `t_end`, with the phase field on.
@@ -65,50 +67,54 @@ fn phi_drift(samples: &[Observables]) -> f64 {
     samples.iter().map(|o| (o.phi_total / phi0 - 1.0).abs()).fold(0.0, f64::max)
 }
 
-fn check(t_end: f64) {
+/// What [`check`] measured.
+struct Conservation {
+    /// Largest |V/V0 − 1| without the correction.
+    leak: f64,
+    /// Largest |Φ/Φ0 − 1|, the worse of the two runs.
+    phi_drift: f64,
+    /// The volume the correction put back over the volume the uncorrected run lost.
+    added_over_lost: f64,
+    /// Largest relative difference of D between the runs while their volumes agree to 0.1 %.
+    shape_difference: f64,
+}
+
+/// Runs the scene to `t_end` with and without the correction; checks what holds exactly
+/// (the correction off puts nothing back, on it holds V to 1e-9) and returns the measures
+/// that the tests compare with their references.
+fn check(t_end: f64) -> Conservation {
     let plain = run(t_end, false);
     let corrected = run(t_end, true);
     let (p, c) = (plain.last().unwrap(), corrected.last().unwrap());
     assert!(p.d_xz > 0.2, "not a large deformation: D = {}", p.d_xz);
-
-    // The scheme alone: φ, and the correction really off.
-    let worst = plain.iter().map(|o| (o.volume - 1.0).abs()).fold(0.0, f64::max);
-    println!(
-        "uncorrected: max |V/V0 − 1| = {worst:.2e} (paper: 2.1 %); max |Φ/Φ0 − 1| = {:.2e} (paper: 0.35 %)",
-        phi_drift(&plain)
-    );
     assert!(plain.iter().all(|o| o.volume_added == 0.0), "the correction ran although it is off");
-    assert!(phi_drift(&plain) < 0.0035, "φ total changed by {}", phi_drift(&plain));
-
-    // The correction holds V and puts back what the scheme lost.
     let held = corrected.iter().map(|o| (o.volume - 1.0).abs()).fold(0.0, f64::max);
-    let lost = 1.0 - p.volume;
-    println!(
-        "corrected: max |V/V0 − 1| = {held:.2e}; added {:.5} against {lost:.5} lost without it; D {:.4} vs {:.4}",
-        c.volume_added, c.d_xz, p.d_xz
-    );
     assert!(held < 1e-9, "the correction left V/V0 − 1 = {held}");
+    let lost = 1.0 - p.volume;
     assert!(lost > 1e-3, "too little leak to compare: {lost}");
-    assert!(
-        (c.volume_added - lost).abs() < 0.25 * lost,
-        "added {} but the uncorrected run lost {lost}",
-        c.volume_added
+    let agreeing = plain.iter().zip(&corrected).filter(|(a, _)| (1.0 - a.volume) < 1e-3 && a.d_xz > 0.05);
+    let m = Conservation {
+        leak: plain.iter().map(|o| (o.volume - 1.0).abs()).fold(0.0, f64::max),
+        phi_drift: phi_drift(&plain).max(phi_drift(&corrected)),
+        added_over_lost: c.volume_added / lost,
+        shape_difference: agreeing.map(|(a, b)| (a.d_xz - b.d_xz).abs() / a.d_xz).fold(0.0, f64::max),
+    };
+    println!(
+        "uncorrected: max |V/V0 − 1| = {:.3e} (paper: 2.1 %); max |Φ/Φ0 − 1| = {:.3e} (paper: 0.35 %); \
+         corrected: max |V/V0 − 1| = {held:.2e}, added {:.5} against {lost:.5} lost ({:.4}); \
+         D differs by {:.2e} while the volumes agree; final D {:.4} vs {:.4}",
+        m.leak, m.phi_drift, c.volume_added, m.added_over_lost, m.shape_difference, c.d_xz, p.d_xz
     );
-    assert!(phi_drift(&corrected) < 0.0035, "φ total changed by {} with the correction", phi_drift(&corrected));
-
-    // While the uncorrected volume is still within 0.1 %, the shapes agree.
-    for (a, b) in plain.iter().zip(&corrected).filter(|(a, _)| (1.0 - a.volume) < 1e-3 && a.d_xz > 0.05) {
-        let rel = (a.d_xz - b.d_xz).abs() / a.d_xz;
-        assert!(rel < 0.01, "t* {:.1}: D {} uncorrected vs {} corrected", a.time, a.d_xz, b.d_xz);
-    }
-
-    // Last, the paper's bound on the scheme alone.
-    assert!(worst < 0.021, "V/V0 left 2.1 % without the correction: {worst}");
+    m
 }
 
 #[test]
 fn volume_and_phi_are_conserved_at_g_0_3() {
-    check(1.2);
+    let m = check(1.2);
+    common::expect("conservation.volume_leak", m.leak);
+    common::expect("conservation.phi_drift", m.phi_drift);
+    common::expect("conservation.added_over_lost", m.added_over_lost);
+    common::expect("conservation.shape_difference", m.shape_difference);
 }
 
 /// KNOWN FAILURE (ignored): to t* = 3 the uncorrected scheme leaks 3.9 % (measured), past the
@@ -117,5 +123,7 @@ fn volume_and_phi_are_conserved_at_g_0_3() {
 #[test]
 #[ignore]
 fn volume_and_phi_are_conserved_at_g_0_3_long() {
-    check(3.0);
+    let m = check(3.0);
+    assert!(m.phi_drift < 0.0035, "φ total changed by {} (paper: 0.35 %)", m.phi_drift);
+    assert!(m.leak < 0.021, "V/V0 left the paper's 2.1 % without the correction: {}", m.leak);
 }

@@ -4,10 +4,9 @@
 //!
 //! Independent expectation: with the walls stopped the only energy source is gone; the
 //! membrane energy is a minimum (zero) at the reference sphere and the Stokes-like flow
-//! dissipates, so D → 0. The residual Couette flow decays in L_z²/(4π²ν) ≈ 1640 steps (one
-//! e-fold), the capsule in a few νR/G_s ≈ 870 steps, so D may still rise for a short while
-//! right after the stop (the fluid keeps shearing), and must fall monotonically after its
-//! peak.
+//! dissipates, so D → 0. The residual Couette flow decays first, so D may still rise for a
+//! short while right after the stop (the fluid keeps shearing), and must fall monotonically
+//! after its peak.
 //!
 //! Parameters: R = 6 at level 3, ν = 0.3, K¹ = 0.02 (36 % of the pre-flight limit
 //! 0.039 l0 = 0.056), G = 0.1 (Re = K¹RG/ν² = 0.133), domain 36×24×36, shear until
@@ -17,19 +16,21 @@
 //!
 //! `cargo test --release --test body_restoration -- --nocapture`
 
+mod common;
+
 use capsule_lbm::Simulation;
 
-/// CI (≈ 35 s): 5000 steps after the stop; D must peak within 500 steps, fall monotonically
-/// to under 1 % of its peak, and the shape must be a sphere again (vertex radii within 1 % of
-/// each other, A/A0 within 5e-4). Measured: peak D 0.2425 at 75 steps after the stop, one
-/// e-fold per ≈ 350 steps, 2.8e-4 (1.2e-3 of the peak) and A/A0 = 1.000046 at 5000 steps;
-/// after 10 000 steps D = 9.2e-6 and the radii are 5.9945–6.0054.
+/// CI (≈ 17 s): 5000 steps after the stop; D must peak within 500 steps and fall
+/// monotonically after it; its final fraction of the peak, A/A0 − 1 and the spread of the
+/// vertex radii are compared with `tests/expected.json` (`restoration.*`). Measured: peak D
+/// 0.2425 at 75 steps after the stop, 1.13e-3 of the peak, A/A0 = 1.000046 and radii
+/// 5.9814–6.0109 at 5000 steps; after 10 000 steps D = 9.2e-6 and the radii are 5.9945–6.0054.
 #[test]
 fn shape_restores_after_the_walls_stop() {
-    restore(200, 500, 0.01, (5e-4, 0.01));
+    restore(200, 500);
 }
 
-fn restore(n: usize, peak_by: u64, final_fraction: f64, sphere: (f64, f64)) {
+fn restore(n: usize, peak_by: u64) {
     let (r, nu, k1, g) = (6.0, 0.3, 0.02, 0.1);
     let re = k1 * r * g / (nu * nu);
     let json = format!(
@@ -92,9 +93,8 @@ fn restore(n: usize, peak_by: u64, final_fraction: f64, sphere: (f64, f64)) {
     assert!(peak_at as u64 * every <= peak_by, "D still growing {} steps after the stop", peak_at as u64 * every);
     // ... then D falls monotonically (no rise larger than round-off of the measurement).
     assert!(rises.iter().all(|&x| x < 1e-6), "D rose after its peak: {rises:?}");
-    assert!(o.d_xz < final_fraction * peak, "D did not relax: {} of peak {peak}", o.d_xz);
     assert!(o.area < a_peak, "A/A0 did not fall from its peak {a_peak}: {}", o.area);
-    let (da, dr) = sphere;
-    assert!((o.area - 1.0).abs() < da, "A/A0 {} not back to 1", o.area);
-    assert!((rmax - rmin) / r < dr, "not back to a sphere: radii {rmin}..{rmax}");
+    common::expect("restoration.final_fraction", o.d_xz / peak);
+    common::expect("restoration.area", o.area - 1.0);
+    common::expect("restoration.radii_spread", (rmax - rmin) / r);
 }

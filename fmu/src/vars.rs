@@ -128,7 +128,8 @@ pub struct Var {
     /// The scene JSON key the parameter feeds (None for inputs, outputs, `trace_path`, and
     /// the domain lengths, which feed `domain` together).
     pub scene_key: Option<&'static str>,
-    /// For a person.
+    /// For a person: the whole description of a variable that feeds no scene key; for one
+    /// that does, what the FMU adds to the key's own doc (empty: nothing).
     pub description: &'static str,
 }
 
@@ -141,6 +142,36 @@ impl Var {
     /// Index in ModelVariables (1-based).
     pub fn index(&self) -> usize {
         self.vr as usize + 1
+    }
+
+    /// The description modelDescription.xml gives: for a parameter that feeds a scene key,
+    /// the key's doc, choices and allowed range from the core's `SCENE_KEYS`, and which value
+    /// means "the scene's default" ([`DefaultRule`]); otherwise [`Var::description`].
+    pub fn describe(&self) -> String {
+        let Some(key) = self.scene_key.and_then(capsule_lbm::interface::scene_key) else {
+            return self.description.to_string();
+        };
+        let mut text = key.doc.to_string();
+        if let capsule_lbm::interface::KeyType::Choice(choices) = key.ty {
+            let quoted: Vec<String> = choices.iter().map(|c| format!("\"{c}\"")).collect();
+            text += &format!(": {}", quoted.join(", "));
+        }
+        if !key.range.is_empty() {
+            text += &format!("; allowed {}", key.range);
+        }
+        let unset = match (self.default_rule, self.start) {
+            (Never, _) => None,
+            (Zero, Start::String(_)) => Some("\"\""),
+            (Zero, _) => Some("0"),
+            (Negative, _) => Some("< 0"),
+        };
+        if let Some(unset) = unset {
+            text += &format!("; {unset} = the scene's default ({})", key.default);
+        }
+        if !self.description.is_empty() {
+            text += &format!("; {}", self.description);
+        }
+        text
     }
 
     /// Base type.
@@ -194,96 +225,16 @@ const fn param(
 
 /// The parameters and inputs; [`VARS`] appends the outputs.
 const PARAMETERS_AND_INPUTS: &[Var] = &[
-    param(
-        Id::Scene,
-        "scene",
-        Start::String("shear"),
-        None,
-        Zero,
-        Some("scene"),
-        "Flow problem: \"shear\" (walls at z = 0, Lz moving at -u_w, +u_w), \"pipe\" (square duct driven by a pressure drop) or \"periodic\"; \"\" = shear",
-    ),
-    param(
-        Id::Shape,
-        "shape",
-        Start::String(""),
-        None,
-        Zero,
-        Some("shape"),
-        "Body: \"sphere\", \"biconcave\" (Evans-Fung disk) or \"none\" (fluid only); \"\" = the scene's default (sphere; none for periodic)",
-    ),
-    param(
-        Id::Radius,
-        "radius",
-        Start::Real(6.0),
-        Some("dx"),
-        Zero,
-        Some("radius"),
-        "Body radius R (also the length scale of Re in shear); 0 = the scene's default (shear 12, pipe 16)",
-    ),
-    param(
-        Id::G,
-        "G",
-        Start::Real(0.075),
-        None,
-        Zero,
-        Some("G"),
-        "Dimensionless modulus: shear mu*Gamma*R/K1, pipe mu*u_mean/K1; 0 = the scene's default",
-    ),
-    param(
-        Id::Re,
-        "Re",
-        Start::Real(0.1),
-        None,
-        Zero,
-        Some("Re"),
-        "Reynolds number: shear Gamma*R^2/nu, pipe H*u_mean/nu; 0 = the scene's default (shear 0.025, pipe 0.71)",
-    ),
-    param(
-        Id::ViscosityRatio,
-        "viscosity_ratio",
-        Start::Real(1.0),
-        None,
-        Zero,
-        Some("viscosity_ratio"),
-        "Viscosity ratio eta = mu_B/mu_A of the inner to the outer fluid (phase field on when != 1); 0 = 1",
-    ),
-    param(
-        Id::CShear,
-        "C_a",
-        Start::Real(-1.0),
-        None,
-        Negative,
-        Some("C_a"),
-        "Shear spring coefficient K^a over the mean K_m; < 0 = the scene's default (shear 1, pipe 0.01)",
-    ),
-    param(
-        Id::CArea,
-        "C_A",
-        Start::Real(-1.0),
-        None,
-        Negative,
-        Some("C_A"),
-        "Area constraint coefficient K^A over the mean K_m; < 0 = the scene's default (1)",
-    ),
-    param(
-        Id::CVolume,
-        "C_V",
-        Start::Real(-1.0),
-        None,
-        Negative,
-        Some("C_V"),
-        "Volume constraint coefficient K^V over the mean K_m; < 0 = the scene's default (1)",
-    ),
-    param(
-        Id::MeshLevel,
-        "mesh_level",
-        Start::Integer(0),
-        None,
-        Zero,
-        Some("mesh_level"),
-        "Octahedron subdivision level n of the membrane mesh (8*4^n triangles), 1..7; 0 = mean edge <= 1.5 dx",
-    ),
+    param(Id::Scene, "scene", Start::String("shear"), None, Zero, Some("scene"), ""),
+    param(Id::Shape, "shape", Start::String(""), None, Zero, Some("shape"), ""),
+    param(Id::Radius, "radius", Start::Real(6.0), Some("dx"), Zero, Some("radius"), ""),
+    param(Id::G, "G", Start::Real(0.075), None, Zero, Some("G"), ""),
+    param(Id::Re, "Re", Start::Real(0.1), None, Zero, Some("Re"), ""),
+    param(Id::ViscosityRatio, "viscosity_ratio", Start::Real(1.0), None, Zero, Some("viscosity_ratio"), ""),
+    param(Id::CShear, "C_a", Start::Real(-1.0), None, Negative, Some("C_a"), ""),
+    param(Id::CArea, "C_A", Start::Real(-1.0), None, Negative, Some("C_A"), ""),
+    param(Id::CVolume, "C_V", Start::Real(-1.0), None, Negative, Some("C_V"), ""),
+    param(Id::MeshLevel, "mesh_level", Start::Integer(0), None, Zero, Some("mesh_level"), ""),
     param(
         Id::Lx,
         "Lx",
@@ -311,24 +262,8 @@ const PARAMETERS_AND_INPUTS: &[Var] = &[
         None,
         "Domain length along z (wall-normal in shear), in dx; 0 together with Lx and Ly = the scene's default",
     ),
-    param(
-        Id::OffsetZ,
-        "offset_z",
-        Start::Real(0.0),
-        None,
-        Zero,
-        Some("offset_z"),
-        "Pipe only: initial offset Z0 = (z_c0 - H/2)/(H/2) of the body's centre, in (-1, 1)",
-    ),
-    param(
-        Id::Nu,
-        "nu",
-        Start::Real(0.1),
-        Some("dx2/dt"),
-        Zero,
-        Some("nu"),
-        "Viscosity mu_A of the outer fluid in lattice units, (0, 0.75] periodic, (0, 0.4] shear, (0, 0.3] pipe; 0 = the scene's default (shear 0.1, pipe 0.2, periodic 0.5)",
-    ),
+    param(Id::OffsetZ, "offset_z", Start::Real(0.0), None, Zero, Some("offset_z"), ""),
+    param(Id::Nu, "nu", Start::Real(0.1), Some("dx2/dt"), Zero, Some("nu"), ""),
     param(
         Id::TracePath,
         "trace_path",
@@ -415,6 +350,22 @@ mod tests {
             }
         }
         assert_eq!(PARAMETERS_AND_INPUTS.len(), Id::Output as usize, "outputs come last");
+    }
+
+    #[test]
+    fn parameter_descriptions_come_from_the_scene_keys() {
+        for v in VARS.iter() {
+            let text = v.describe();
+            println!("{}: {text}", v.name);
+            assert!(!text.is_empty(), "{} has no description", v.name);
+            if let Some(key) = v.scene_key {
+                let key = capsule_lbm::interface::scene_key(key).unwrap_or_else(|| panic!("{key} is not a scene key"));
+                assert!(text.starts_with(key.doc) && text.contains(key.range), "{}: {text}", v.name);
+                assert!(text.contains(&format!("the scene's default ({})", key.default)), "{}: {text}", v.name);
+            }
+        }
+        let c_a = by_name("C_a").unwrap().describe();
+        assert!(c_a.contains("; allowed [0, 1e4]; < 0 = the scene's default (shear 1; pipe 0.01)"), "{c_a}");
     }
 
     #[test]

@@ -114,7 +114,7 @@ fn body() -> String {
             v.vr(),
             causality(v),
             variability(v),
-            escape(v.description)
+            escape(&v.describe())
         );
         let unit = v.unit.map(|u| format!(r#" unit="{}""#, escape(u))).unwrap_or_default();
         let element = match v.start {
@@ -223,7 +223,7 @@ pub fn documentation() -> String {
             causality(v),
             v.ty().name(),
             v.unit.unwrap_or(""),
-            escape(v.description)
+            escape(&v.describe())
         );
     }
     let _ = write!(w, "</table>\n</body></html>\n");
