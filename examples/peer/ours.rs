@@ -1,7 +1,7 @@
 //! Our side of the peer benchmark (`examples/peer/run.sh`; not a timed test).
 //!
-//! `cargo run --release --example peer_ours -- fluid SCENE PRECISION THREADS STEPS` builds a
-//! bodiless 120 × 60 × 120 fluid (`SCENE`: `periodic`, as the peer's fully periodic box, or
+//! `cargo run --release --example peer_ours -- fluid SCENE PRECISION THREADS STEPS [NXxNYxNZ]`
+//! builds a bodiless fluid, 120 × 60 × 120 unless given, (`SCENE`: `periodic`, as the peer's fully periodic box, or
 //! `shear`, the product's walled case), runs 5 warm-up steps, times `STEPS` steps and prints
 //! one JSON line: `{"code":"capsule-lbm", ..., "mlups": M}` (fluid node updates per second).
 //!
@@ -14,15 +14,15 @@ use std::time::Instant;
 
 fn arg<T: std::str::FromStr>(args: &[String], i: usize, what: &str) -> T {
     args.get(i).and_then(|s| s.parse().ok()).unwrap_or_else(|| {
-        eprintln!("usage: peer_ours fluid SCENE PRECISION THREADS STEPS | triad THREADS ({what} missing or invalid)");
+        eprintln!("usage: peer_ours fluid SCENE PRECISION THREADS STEPS [NXxNYxNZ] | triad THREADS ({what} missing or invalid)");
         std::process::exit(2)
     })
 }
 
-fn fluid(scene: &str, precision: &str, threads: usize, steps: u64) {
+fn fluid(scene: &str, precision: &str, threads: usize, steps: u64, domain: &str) {
     let drive = if scene == "shear" { r#""wall_velocity":0.01"# } else { r#""initial_velocity":[0.01,0.005,0.0]"# };
     let json = format!(
-        r#"{{"scene":"{scene}","shape":"none","domain":[120,60,120],"nu":0.1,{drive},"equilibration_steps":0,"precision":"{precision}","threads":{threads}}}"#
+        r#"{{"scene":"{scene}","shape":"none","domain":[{domain}],"nu":0.1,{drive},"equilibration_steps":0,"precision":"{precision}","threads":{threads}}}"#
     );
     let config = SceneConfig::from_json(Some(&json)).unwrap_or_else(|e| panic!("{json}: {e}"));
     let mut sim = Simulation::new(Scene::resolve(config).expect("valid scene")).expect("simulation");
@@ -62,11 +62,12 @@ fn main() {
     match args.get(1).map(String::as_str) {
         Some("fluid") => {
             let (scene, precision): (String, String) = (arg(&args, 2, "SCENE"), arg(&args, 3, "PRECISION"));
-            fluid(&scene, &precision, arg(&args, 4, "THREADS"), arg(&args, 5, "STEPS"));
+            let domain = args.get(6).map_or("120,60,120".to_string(), |d| d.replace('x', ","));
+            fluid(&scene, &precision, arg(&args, 4, "THREADS"), arg(&args, 5, "STEPS"), &domain);
         }
         Some("triad") => triad(arg(&args, 2, "THREADS")),
         _ => {
-            eprintln!("usage: peer_ours fluid SCENE PRECISION THREADS STEPS | triad THREADS");
+            eprintln!("usage: peer_ours fluid SCENE PRECISION THREADS STEPS [NXxNYxNZ] | triad THREADS");
             std::process::exit(2)
         }
     }

@@ -14,21 +14,12 @@
 //! plumbing by `super::simd`.
 
 use super::moments::{Viscosity, flow, local_moments, moment, post_collision, strain, strain_lanes, viscous_lanes};
-use super::simd::{LANES, lanes_over, load, simd, store};
+use super::simd::{LANES, Planes, lanes_over, simd, store};
 use super::{NodeForce, boundary};
 use crate::grid::{Boundary, ByPlane, Field, Grid, fill_plane_halo};
 use crate::lattice::{CF, E, Q};
 use crate::real::Real;
 use rayon::prelude::*;
-
-/// Neighbour offsets in a one-component field of `grid`.
-pub(crate) fn grid_offsets_1(grid: &Grid) -> [isize; Q] {
-    let (sy, sz) = (grid.np[0] as isize, grid.plane() as isize);
-    std::array::from_fn(|i| {
-        let c = crate::lattice::C[i];
-        c[0] as isize + c[1] as isize * sy + c[2] as isize * sz
-    })
-}
 
 /// `|u|²` at the fluid nodes of row `y` of a finished plane, handed to `f` in `x` order.
 #[inline(always)]
@@ -195,12 +186,7 @@ pub fn step_flow<R: Real, V: Viscosity<R>>(
     if rings.len() < slabs {
         rings.resize_with(slabs, || SlabRings::new(grid));
     }
-    let kernel = FlowKernel {
-        inputs,
-        flow_offsets: inputs.flow.neighbour_offsets(),
-        mu_offsets: grid_offsets_1(grid),
-        plane_offsets: in_plane_offsets(grid),
-    };
+    let kernel = FlowKernel { inputs };
     let stride = out.plane_stride();
     let fluid = grid.fluid_range(2);
     out.data
@@ -222,15 +208,9 @@ pub fn step_flow<R: Real, V: Viscosity<R>>(
         });
 }
 
-/// The inputs of [`step_flow`] with the neighbour offsets its stencils use.
+/// The inputs of [`step_flow`], with the plane kernels' methods.
 struct FlowKernel<'a, R, V> {
     inputs: &'a StepInputs<'a, R, V>,
-    /// Offsets to `x + c_i` in the flow field.
-    flow_offsets: [isize; Q],
-    /// Offsets to `x + c_i` in a one-component field (μ).
-    mu_offsets: [isize; Q],
-    /// In-plane offsets `c_ix + c_iy n_x` (the plane is chosen by `c_iz`).
-    plane_offsets: [isize; Q],
 }
 
 impl<R: Real, V: Viscosity<R>> FlowKernel<'_, R, V> {
@@ -254,8 +234,7 @@ impl<R: Real, V: Viscosity<R>> FlowKernel<'_, R, V> {
             self.fill_strain(&mut rings.strain, z + 3);
             self.fill_post(rings, z + 1);
             let around = rings.post.around(z);
-            let offsets = &self.plane_offsets;
-            emit(z as usize, &mut |plane_out| simd!(stream_plane(grid, around, offsets, plane_out)));
+            emit(z as usize, &mut |plane_out| simd!(stream_plane(grid, around, plane_out)));
         }
     }
 
@@ -270,7 +249,7 @@ impl<R: Real, V: Viscosity<R>> FlowKernel<'_, R, V> {
         let z = image(c.grid, v);
         let slot = ring.plane_mut(v);
         if !all_wall(c.grid, z) {
-            simd!(strain_plane(c.grid, c.flow, &self.flow_offsets, z, slot));
+            simd!(strain_plane(c.grid, c.flow, z, slot));
         }
         let plane = c.grid.plane();
         for &node in c.walls.plane(z) {
@@ -333,31 +312,19 @@ impl<R: Real, V: Viscosity<R>> FlowKernel<'_, R, V> {
         }
     }
 
-    /// The moments at `W` bulk nodes from padded `(x, y)` of plane `z`, with the viscous
-    /// term and the uniform body force; `strain_around` is the strain rate of planes
-    /// `z − 1`, `z`, `z + 1`.
+    /// The moments at the `W` bulk nodes from in-plane offset `o`, with the viscous term and
+    /// the uniform body force; `reads` are the planes around them ([`BulkReads`]).
     ///
     /// # Safety
     /// The `W` nodes are real nodes.
     #[inline(always)]
-    unsafe fn bulk_moments<const W: usize>(
-        &self,
-        strain_around: [&[R]; 3],
-        [x, y, z]: [usize; 3],
-    ) -> [[R; W]; moment::N] {
+    unsafe fn bulk_moments<const W: usize>(&self, reads: &BulkReads<R>, o: usize) -> [[R; W]; moment::N] {
         let c = self.inputs;
-        let (grid, flow) = (c.grid, c.flow);
-        let (plane, o) = (grid.plane(), grid.in_plane(x, y));
-        let mu_at = z * plane + o;
-        let div = unsafe {
-            viscous_lanes::<R, V, W>(strain_around, &self.plane_offsets, plane, o, c.mu, &self.mu_offsets, mu_at)
-        };
-        let fat = flow.index(x, y, z);
-        let p = unsafe { load::<R, W>(flow, fat, flow::P) };
-        let u = std::array::from_fn(|a| unsafe { load::<R, W>(flow, fat, flow::U + a) });
-        let here = strain_around[1];
-        // SAFETY: a real node of the plane.
-        let s = std::array::from_fn(|k| std::array::from_fn(|l| unsafe { *here.get_unchecked(k * plane + o + l) }));
+        // SAFETY (all reads): real nodes and their neighbours, real or halo nodes.
+        let div = unsafe { viscous_lanes::<R, V, W>(&reads.strain, &reads.mu, c.mu, o) };
+        let p = unsafe { reads.flow.at::<W>([0; 3], flow::P, o) };
+        let u = std::array::from_fn(|a| unsafe { reads.flow.at::<W>([0; 3], flow::U + a, o) });
+        let s = std::array::from_fn(|k| unsafe { reads.strain.at::<W>([0; 3], k, o) });
         let mut m = local_moments(p, u, s);
         for a in 0..3 {
             for l in 0..W {
@@ -366,17 +333,46 @@ impl<R: Real, V: Viscosity<R>> FlowKernel<'_, R, V> {
         }
         m
     }
+
+    /// The reads of [`Self::bulk_moments`] around padded plane `z`.
+    fn bulk_reads(&self, strain_around: [&[R]; 3], z: usize) -> BulkReads<R> {
+        let (grid, flow) = (self.inputs.grid, self.inputs.flow);
+        let (plane, nx) = (grid.plane(), grid.np[0]);
+        let mu = match self.inputs.mu.field() {
+            Some(f) => Planes::new(std::array::from_fn(|d| &f.data[(z + d - 1) * plane..(z + d) * plane]), 0, 0, nx),
+            None => Planes::new([&[]; 3], 0, 0, nx),
+        };
+        BulkReads { strain: Planes::new(strain_around, 0, plane, nx), mu, flow: flow_planes(grid, flow, z) }
+    }
+}
+
+/// The planes around `z` of the flow field.
+fn flow_planes<R: Real>(grid: &Grid, flow: &Field<R>, z: usize) -> Planes<R, { flow::N }> {
+    let stride = flow.plane_stride();
+    let planes = std::array::from_fn(|d| &flow.data[(z + d - 1) * stride..(z + d) * stride]);
+    Planes::new(planes, 0, grid.plane(), grid.np[0])
+}
+
+/// What [`FlowKernel::bulk_moments`] reads around one plane.
+struct BulkReads<R> {
+    /// The strain rate.
+    strain: Planes<R, { strain::N }>,
+    /// μ (read only when it varies).
+    mu: Planes<R, 1>,
+    /// Pressure and velocity (the middle plane only).
+    flow: Planes<R, { flow::N }>,
 }
 
 /// The strain rate over every real node of padded plane `z` into a ring plane (wall nodes
 /// get garbage, overwritten by the wall treatment).
 #[inline(always)]
-fn strain_plane<R: Real>(grid: &Grid, flow: &Field<R>, offsets: &[isize; Q], z: usize, slot: &mut [R]) {
+fn strain_plane<R: Real>(grid: &Grid, flow: &Field<R>, z: usize, slot: &mut [R]) {
     let plane = grid.plane();
+    let planes = flow_planes(grid, flow, z);
     for y in grid.real_range(1) {
         // SAFETY: every lane is a real node of plane z; the slot holds 6 components.
         lanes_over!(R, grid.real_range(0), |x, W| {
-            let s = unsafe { strain_lanes::<R, W>(flow, offsets, flow.index(x, y, z)) };
+            let s = unsafe { strain_lanes::<R, W>(&planes, grid.in_plane(x, y)) };
             for (k, v) in s.into_iter().enumerate() {
                 unsafe { store(slot, plane, k, grid.in_plane(x, y), v) };
             }
@@ -395,10 +391,11 @@ fn collide_plane<R: Real, V: Viscosity<R>>(
 ) {
     let grid = kernel.inputs.grid;
     let plane = grid.plane();
+    let reads = kernel.bulk_reads(strain_around, z);
     for y in grid.real_range(1) {
         // SAFETY: every lane is a real node of plane z; the slot holds Q components.
         lanes_over!(R, grid.real_range(0), |x, W| {
-            let m = unsafe { kernel.bulk_moments::<W>(strain_around, [x, y, z]) };
+            let m = unsafe { kernel.bulk_moments::<W>(&reads, grid.in_plane(x, y)) };
             for (i, v) in post_collision(&m).into_iter().enumerate() {
                 unsafe { store(slot, plane, i, grid.in_plane(x, y), v) };
             }
@@ -406,28 +403,21 @@ fn collide_plane<R: Real, V: Viscosity<R>>(
     }
 }
 
-/// In-plane offsets `c_ix + c_iy n_x` of the fifteen directions (the plane is chosen by `c_iz`).
-fn in_plane_offsets(grid: &Grid) -> [isize; Q] {
-    std::array::from_fn(|i| crate::lattice::C[i][0] as isize + crate::lattice::C[i][1] as isize * grid.np[0] as isize)
-}
-
 /// Streaming of one fluid plane as a gather, Eqs. (2.11), (2.13), (2.14):
 /// `p = (1/3) Σ_i g_i^c(x − c_i)`, `u = Σ_i c_i g_i^c(x − c_i)`, with `around` the ring
 /// slots of planes `z − 1`, `z`, `z + 1`.
 #[inline(always)]
-fn stream_plane<R: Real>(grid: &Grid, around: [&[R]; 3], offsets: &[isize; Q], out: &mut [R]) {
+fn stream_plane<R: Real>(grid: &Grid, around: [&[R]; 3], out: &mut [R]) {
     let plane = grid.plane();
+    let planes: Planes<R, Q> = Planes::new(around, 0, plane, grid.np[0]);
     for y in grid.fluid_range(1) {
         lanes_over!(R, grid.fluid_range(0), |x, W| {
             let o = grid.in_plane(x, y);
             let mut acc = [[R::zero(); W]; 4];
             crate::each_direction!(all, I => {
-                // x − c_i lies in plane z − c_iz, which is `around[1 − c_iz]`.
-                let src = around[(1 - crate::lattice::C[I][2]) as usize];
-                let at = I * plane + (o as isize - offsets[I]) as usize;
-                debug_assert!(at + W <= src.len());
-                // SAFETY: x − c_i of a fluid node is a real or halo node of that plane.
-                let g: [R; W] = std::array::from_fn(|l| unsafe { *src.get_unchecked(at + l) });
+                let c = crate::lattice::C[I];
+                // SAFETY: x − c_i of a fluid node is a real or halo node of its plane.
+                let g: [R; W] = unsafe { planes.at::<W>([-c[0], -c[1], -c[2]], I, o) };
                 for l in 0..W {
                     acc[0][l] += g[l];
                 }
@@ -439,10 +429,12 @@ fn stream_plane<R: Real>(grid: &Grid, around: [&[R]; 3], offsets: &[isize; Q], o
                     }
                 }
             });
+            for v in &mut acc[flow::P] {
+                *v = R::lit(1.0 / 3.0) * *v;
+            }
             for (c, lanes) in acc.into_iter().enumerate() {
-                let scale = if c == flow::P { R::lit(1.0 / 3.0) } else { R::one() };
                 // SAFETY: a fluid node of this plane.
-                unsafe { store(out, plane, c, o, lanes.map(|v| scale * v)) };
+                unsafe { store(out, plane, c, o, lanes) };
             }
         });
     }

@@ -11,9 +11,9 @@
 //! and `g_i^c` itself, each for `W` nodes at a time. Where these run and what streams them
 //! is [`super::lks`]; the wall nodes' versions are in [`super::boundary`].
 
-use super::simd::load;
+use super::simd::Planes;
 use crate::grid::Field;
-use crate::lattice::{CF, E, GRAD_SCALE, Q};
+use crate::lattice::{CF, E, GRAD_SCALE, OPPOSITE, Q};
 use crate::real::Real;
 
 /// Components of the flow field: pressure and velocity.
@@ -56,6 +56,8 @@ pub trait Viscosity<R>: Sync {
     fn at(&self, at: usize) -> R;
     /// Whether μ is the same everywhere (lets the kernel skip the per-neighbour read).
     const UNIFORM: bool;
+    /// The per-node field, when μ varies.
+    fn field(&self) -> Option<&Field<R>>;
 }
 
 /// One viscosity everywhere (η = 1).
@@ -67,6 +69,9 @@ impl<R: Real> Viscosity<R> for Uniform<R> {
         self.0
     }
     const UNIFORM: bool = true;
+    fn field(&self) -> Option<&Field<R>> {
+        None
+    }
 }
 
 /// A viscosity field μ(φ), one component per node.
@@ -79,30 +84,28 @@ impl<R: Real> Viscosity<R> for PerNode<'_, R> {
         unsafe { self.0.read(at, 0) }
     }
     const UNIFORM: bool = false;
+    fn field(&self) -> Option<&Field<R>> {
+        Some(self.0)
+    }
 }
 
-/// `S_αβ = ∂_β u_α + ∂_α u_β` (Eq. 2.20) at `W` nodes from flat index `at`, in the order of
-/// [`strain::SYM`].
+/// `S_αβ = ∂_β u_α + ∂_α u_β` (Eq. 2.20) at the `W` nodes from in-plane offset `o` of the
+/// middle plane of `flow` (the flow planes around them), in the order of [`strain::SYM`].
 ///
 /// # Safety
-/// `at..at + W` are real nodes of `flow`.
+/// The `W` nodes are real nodes.
 #[inline(always)]
 #[expect(
     clippy::needless_range_loop,
     reason = "a, b index the axes of fixed 3x3 stencils that the compiler unrolls; iterators would hide the tensor indices"
 )]
-pub(crate) unsafe fn strain_lanes<R: Real, const W: usize>(
-    flow: &Field<R>,
-    off: &[isize; Q],
-    at: usize,
-) -> [[R; W]; 6] {
+pub(crate) unsafe fn strain_lanes<R: Real, const W: usize>(flow: &Planes<R, { flow::N }>, o: usize) -> [[R; W]; 6] {
     // du[α][β] = 10 ∂_β u_α
     let mut du = [[[R::zero(); W]; 3]; 3];
     crate::each_direction!(moving, I => {
-        let nb = (at as isize + off[I]) as usize;
         for a in 0..3 {
             // SAFETY: neighbours of real nodes are real or halo nodes.
-            let v = unsafe { load::<R, W>(flow, nb, flow::U + a) };
+            let v = unsafe { flow.at::<W>(crate::lattice::C[I], flow::U + a, o) };
             for b in 0..3 {
                 if CF[I][b] != 0.0 {
                     for l in 0..W {
@@ -145,41 +148,34 @@ pub(crate) fn local_moments<R: Real, const W: usize>(p: [R; W], u: [[R; W]; 3], 
     m
 }
 
-/// The viscous term `∂_β[μ S_αβ]` of Eq. (2.19) by Eq. (2.20) at `W` nodes:
-/// `(1/10) Σ_i μ(x+c_i) Σ_β S_αβ(x+c_i) c_iβ`, with `strain_around` the strain rate of the
-/// planes `z − 1`, `z`, `z + 1` and `o` the nodes' in-plane offset.
+/// The viscous term `∂_β[μ S_αβ]` of Eq. (2.19) by Eq. (2.20) at the `W` nodes from in-plane
+/// offset `o`: `(1/10) Σ_i μ(x+c_i) Σ_β S_αβ(x+c_i) c_iβ`, with `strain` the strain-rate
+/// planes around them and `mu_planes` the viscosity's (read only when μ varies).
 ///
 /// # Safety
-/// `o..o + W` are real nodes of the planes, and `vat..vat + W` of the viscosity.
+/// The `W` nodes are real nodes.
 #[inline(always)]
 #[expect(
     clippy::needless_range_loop,
     reason = "a, b index the axes of fixed 3x3 stencils that the compiler unrolls; iterators would hide the tensor indices"
 )]
 pub(crate) unsafe fn viscous_lanes<R: Real, V: Viscosity<R>, const W: usize>(
-    strain_around: [&[R]; 3],
-    plane_offsets: &[isize; Q],
-    plane: usize,
-    o: usize,
+    strain: &Planes<R, { strain::N }>,
+    mu_planes: &Planes<R, 1>,
     mu: &V,
-    voff: &[isize; Q],
-    vat: usize,
+    o: usize,
 ) -> [[R; W]; 3] {
     let mut div = [[R::zero(); W]; 3];
     crate::each_direction!(moving, I => {
-        // x + c_i lies in plane z + c_iz, which is `strain_around[1 + c_iz]`.
-        let src = strain_around[(1 + crate::lattice::C[I][2]) as usize];
-        let nb = (o as isize + plane_offsets[I]) as usize;
-        let vnb = (vat as isize + voff[I]) as usize;
-        let w: [R; W] = std::array::from_fn(|l| if V::UNIFORM { R::one() } else { mu.at(vnb + l) });
+        // SAFETY: a neighbour of a real node is a real or halo node.
+        let c = crate::lattice::C[I];
+        let w: [R; W] = if V::UNIFORM { [R::one(); W] } else { unsafe { mu_planes.at::<W>(c, 0, o) } };
         for a in 0..3 {
             let mut sc = [R::zero(); W];
             for b in 0..3 {
                 if CF[I][b] != 0.0 {
-                    let at = strain::at(a, b) * plane + nb;
-                    debug_assert!(at + W <= src.len());
                     // SAFETY: a neighbour of a real node is a real or halo node of its plane.
-                    let t: [R; W] = std::array::from_fn(|l| unsafe { *src.get_unchecked(at + l) });
+                    let t: [R; W] = unsafe { strain.at::<W>(c, strain::at(a, b), o) };
                     for l in 0..W {
                         sc[l] += R::lit(CF[I][b]) * t[l];
                     }
@@ -191,33 +187,57 @@ pub(crate) unsafe fn viscous_lanes<R: Real, V: Viscosity<R>, const W: usize>(
         }
     });
     let scale = if V::UNIFORM { R::lit(GRAD_SCALE) * mu.at(0) } else { R::lit(GRAD_SCALE) };
-    div.map(|d| d.map(|v| scale * v))
+    // Loops, not `array::map`: the map is not inlined into the AVX2 build of the kernels.
+    for d in &mut div {
+        for v in d.iter_mut() {
+            *v = scale * *v;
+        }
+    }
+    div
 }
 
 /// `g_i^c = E_i [A + 3 c_i·B + c_iα c_iβ C_αβ]` (Eq. 2.19) in all fifteen directions from
-/// the moments of `W` nodes.
+/// the moments of `W` nodes. Opposite directions share the part even in `c_i`,
+/// `A + c_iα c_iβ C_αβ`, and the odd part `3 c_i·B` changes sign:
+/// `g_i = E_i (even + odd)`, `g_ī = E_i (even − odd)`.
 #[inline(always)]
 pub(crate) fn post_collision<R: Real, const W: usize>(m: &[[R; W]; moment::N]) -> [[R; W]; Q] {
+    let a = m[moment::A];
+    let cm = |p: usize, q: usize| m[moment::C + strain::at(p, q)];
+    let b3: [[R; W]; 3] = std::array::from_fn(|k| std::array::from_fn(|l| R::lit(3.0) * m[moment::B + k][l]));
+    // The diagonals' even part: A + tr C + 2 (± C_xy ± C_xz ± C_yz).
+    let (cxx, cyy, czz) = (cm(0, 0), cm(1, 1), cm(2, 2));
+    let a_trace: [R; W] = std::array::from_fn(|l| a[l] + (cxx[l] + cyy[l] + czz[l]));
+    let c2: [[R; W]; 3] = std::array::from_fn(|k| {
+        let (p, q) = [(0, 1), (0, 2), (1, 2)][k];
+        std::array::from_fn(|l| R::lit(2.0) * cm(p, q)[l])
+    });
+    // x + s y, for a sign s that is a compile-time constant.
+    let signed = |x: [R; W], s: i32, y: [R; W]| -> [R; W] {
+        std::array::from_fn(|l| if s > 0 { x[l] + y[l] } else { x[l] - y[l] })
+    };
     let mut out = [[R::zero(); W]; Q];
-    crate::each_direction!(all, I => {
-        let c = CF[I];
-        let mut g = m[moment::A];
-        for a in 0..3 {
-            if c[a] != 0.0 {
-                for l in 0..W {
-                    g[l] += R::lit(3.0 * c[a]) * m[moment::B + a][l];
+    out[0] = std::array::from_fn(|l| R::lit(E[0]) * a[l]);
+    crate::each_direction!(moving, I => {
+        if I < OPPOSITE[I] {
+            let c = crate::lattice::C[I];
+            let (even, odd) = match c.iter().position(|&v| v != 0) {
+                Some(k) if c.iter().filter(|&&v| v != 0).count() == 1 => {
+                    let ckk = cm(k, k);
+                    let neg: [R; W] = std::array::from_fn(|l| -b3[k][l]);
+                    let even: [R; W] = std::array::from_fn(|l| a[l] + ckk[l]);
+                    (even, if c[k] > 0 { b3[k] } else { neg })
                 }
-                for b in a..3 {
-                    if c[b] != 0.0 {
-                        let w = if a == b { c[a] * c[b] } else { 2.0 * c[a] * c[b] };
-                        for l in 0..W {
-                            g[l] += R::lit(w) * m[moment::C + strain::at(a, b)][l];
-                        }
-                    }
+                _ => {
+                    let even = signed(signed(signed(a_trace, c[0] * c[1], c2[0]), c[0] * c[2], c2[1]), c[1] * c[2], c2[2]);
+                    let neg: [R; W] = std::array::from_fn(|l| -b3[0][l]);
+                    let first = if c[0] > 0 { b3[0] } else { neg };
+                    (even, signed(signed(first, c[1], b3[1]), c[2], b3[2]))
                 }
-            }
+            };
+            out[I] = std::array::from_fn(|l| R::lit(E[I]) * (even[l] + odd[l]));
+            out[OPPOSITE[I]] = std::array::from_fn(|l| R::lit(E[I]) * (even[l] - odd[l]));
         }
-        out[I] = g.map(|v| R::lit(E[I]) * v);
     });
     out
 }

@@ -85,15 +85,6 @@ macro_rules! lanes_over {
     }};
 }
 
-/// `W` consecutive values of component `c` of `f` from flat index `at`.
-///
-/// # Safety
-/// `at..at + W` are real or halo nodes of `f`.
-#[inline(always)]
-pub(crate) unsafe fn load<R: Real, const W: usize>(f: &Field<R>, at: usize, c: usize) -> [R; W] {
-    std::array::from_fn(|l| unsafe { f.read(at + l, c) })
-}
-
 /// Writes `W` lanes of component `c` at in-plane offset `o` of a plane chunk.
 ///
 /// # Safety
@@ -102,6 +93,38 @@ pub(crate) unsafe fn load<R: Real, const W: usize>(f: &Field<R>, at: usize, c: u
 pub(crate) unsafe fn store<R: Real, const W: usize>(chunk: &mut [R], plane: usize, c: usize, o: usize, v: [R; W]) {
     for (l, x) in v.into_iter().enumerate() {
         unsafe { put(chunk, c * plane + o + l, x) };
+    }
+}
+
+/// Three consecutive `z` planes of a field (`z − 1`, `z`, `z + 1`) with `K` components each,
+/// read by in-plane offset: the neighbour `x + c` of the node at in-plane offset `o` of the
+/// middle plane is at offset `o + c_x + c_y n_x` of plane `1 + c_z`. The component bases are
+/// fixed once per plane and `c` is a compile-time constant in the stencils, so a read is one
+/// address from a base pointer, a row offset and a constant: no index arithmetic per node.
+pub(crate) struct Planes<R, const K: usize> {
+    base: [[*const R; K]; 3],
+    nx: isize,
+}
+
+impl<R: Real, const K: usize> Planes<R, K> {
+    /// The planes `planes` of a field of row length `nx`, component `k` of each starting
+    /// `first + k stride` values into its slice.
+    #[inline(always)]
+    pub(crate) fn new(planes: [&[R]; 3], first: usize, stride: usize, nx: usize) -> Self {
+        let base = planes.map(|p| std::array::from_fn(|k| p.as_ptr().wrapping_add(first + k * stride)));
+        Planes { base, nx: nx as isize }
+    }
+
+    /// `W` consecutive values of component `k` at `x + c`, from the node at in-plane
+    /// offset `o` of the middle plane.
+    ///
+    /// # Safety
+    /// They lie inside the plane's slice.
+    #[inline(always)]
+    pub(crate) unsafe fn at<const W: usize>(&self, c: [i32; 3], k: usize, o: usize) -> [R; W] {
+        let p = self.base[(1 + c[2]) as usize][k];
+        let at = o as isize + c[0] as isize + c[1] as isize * self.nx;
+        std::array::from_fn(|l| unsafe { *p.wrapping_offset(at + l as isize) })
     }
 }
 
