@@ -24,6 +24,7 @@ use lks::{SlabRings, StepInputs};
 use moments::{PerNode, Uniform, flow};
 use phase::Eos;
 use serde::{Deserialize, Serialize};
+pub use simd::force_portable;
 pub(crate) use state::with_fluid;
 pub use state::{FluidState, Values};
 

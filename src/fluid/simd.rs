@@ -4,6 +4,7 @@
 use crate::grid::Field;
 use crate::real::Real;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Runs `f(z, plane_chunk)` in parallel for each padded `z` plane in `planes`.
 pub(crate) fn par_planes<R: Real>(
@@ -15,9 +16,25 @@ pub(crate) fn par_planes<R: Real>(
     out.data.par_chunks_mut(stride).enumerate().filter(|(z, _)| planes.contains(z)).for_each(|(z, chunk)| f(z, chunk));
 }
 
-/// Calls a plane kernel, compiled a second time for AVX2 and chosen at run time. The two
-/// builds do the same IEEE operations in the same order (no FMA contraction), so results are
-/// bit-identical whichever runs.
+/// Set by [`force_portable`]: the kernels take the portable path even where AVX2 exists.
+static PORTABLE: AtomicBool = AtomicBool::new(false);
+
+/// From now on, in this process, every fluid kernel takes its portable build instead of the
+/// AVX2 one (`false` restores the run-time choice). For tests and benchmarks that compare the
+/// two dispatch paths; results do not depend on it.
+pub fn force_portable(on: bool) {
+    PORTABLE.store(on, Ordering::Relaxed);
+}
+
+/// Whether the AVX2 builds of the kernels run: the CPU has AVX2 and [`force_portable`] is off.
+#[cfg(target_arch = "x86_64")]
+pub(crate) fn use_avx2() -> bool {
+    std::arch::is_x86_feature_detected!("avx2") && !PORTABLE.load(Ordering::Relaxed)
+}
+
+/// Calls a plane kernel, compiled a second time for AVX2 and chosen at run time
+/// ([`use_avx2`]). The two builds do the same IEEE operations in the same order (no FMA
+/// contraction), so results are bit-identical whichever runs (`tests/fluid_dispatch.rs`).
 macro_rules! simd {
     ($kernel:ident ( $($arg:expr),* )) => {{
         #[cfg(target_arch = "x86_64")]
@@ -26,7 +43,7 @@ macro_rules! simd {
             unsafe fn wide(f: impl FnOnce()) {
                 f()
             }
-            if std::arch::is_x86_feature_detected!("avx2") {
+            if $crate::fluid::simd::use_avx2() {
                 // SAFETY: the CPU has AVX2.
                 unsafe { wide(#[inline(always)] || $kernel($($arg),*)) }
             } else {
