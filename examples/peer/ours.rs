@@ -1,8 +1,9 @@
 //! Our side of the peer benchmark (`examples/peer/run.sh`; not a timed test).
 //!
 //! `cargo run --release --example peer_ours -- fluid SCENE PRECISION THREADS STEPS [NXxNYxNZ]`
-//! builds a bodiless fluid, 120 × 60 × 120 unless given, (`SCENE`: `periodic`, as the peer's fully periodic box, or
-//! `shear`, the product's walled case), runs 5 warm-up steps, times `STEPS` steps and prints
+//! builds a bodiless fluid, 120 × 60 × 120 unless given (`SCENE`: `periodic`, as the peer's
+//! fully periodic box, or `shear`, the product's walled case; a `+phi` suffix computes φ as
+//! well), runs 5 warm-up steps, times `STEPS` steps and prints
 //! one JSON line: `{"code":"capsule-lbm", ..., "mlups": M}` (fluid node updates per second).
 //!
 //! `... -- triad THREADS` prints the machine's STREAM triad bandwidth `a = b + s c` over three
@@ -20,9 +21,10 @@ fn arg<T: std::str::FromStr>(args: &[String], i: usize, what: &str) -> T {
 }
 
 fn fluid(scene: &str, precision: &str, threads: usize, steps: u64, domain: &str) {
+    let (scene, phase) = scene.strip_suffix("+phi").map_or((scene, "off"), |s| (s, "on"));
     let drive = if scene == "shear" { r#""wall_velocity":0.01"# } else { r#""initial_velocity":[0.01,0.005,0.0]"# };
     let json = format!(
-        r#"{{"scene":"{scene}","shape":"none","domain":[{domain}],"nu":0.1,{drive},"equilibration_steps":0,"precision":"{precision}","threads":{threads}}}"#
+        r#"{{"scene":"{scene}","shape":"none","domain":[{domain}],"nu":0.1,{drive},"equilibration_steps":0,"phase_field":"{phase}","precision":"{precision}","threads":{threads}}}"#
     );
     let config = SceneConfig::from_json(Some(&json)).unwrap_or_else(|e| panic!("{json}: {e}"));
     let mut sim = Simulation::new(Scene::resolve(config).expect("valid scene")).expect("simulation");

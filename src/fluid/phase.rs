@@ -15,8 +15,8 @@
 //! periodic box is conserved to round-off. φ is only needed when the viscosity ratio η ≠ 1
 //! (μ depends on φ) or when a user asks for the field; otherwise the solver skips all of it.
 
-use super::moments::strain;
-use super::simd::{par_planes, put};
+use super::moments::{flow, strain};
+use super::simd::{LANES, Planes, lanes_over, par_planes, simd, store};
 use crate::grid::{Field, Grid};
 use crate::lattice::{CF, E, F, GRAD_SCALE, LAPLACE_SCALE};
 use crate::real::Real;
@@ -122,101 +122,154 @@ fn bisect(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
     0.5 * (a + b)
 }
 
+/// The three planes `z − 1`, `z`, `z + 1` of `f` for [`Planes`] reads.
+fn planes_around<R: Real, const K: usize>(grid: &Grid, f: &Field<R>, z: usize) -> Planes<R, K> {
+    let stride = f.plane_stride();
+    let planes = std::array::from_fn(|d| &f.data[(z + d - 1) * stride..(z + d) * stride]);
+    Planes::new(planes, 0, grid.plane(), grid.np[0])
+}
+
 /// Phase-moment pass: `b`, `m`, `K` at every real node from φ and u.
 pub fn phase_moments<R: Real>(grid: &Grid, eos: &Eos, phi: &Field<R>, flow_f: &Field<R>, out: &mut Field<R>) {
-    let off = phi.neighbour_offsets();
-    let plane = out.plane();
+    par_planes(out, grid.real_range(2), |z, chunk| simd!(phase_moments_plane(grid, eos, phi, flow_f, z, chunk)));
+}
+
+/// [`phase_moments`] of padded plane `z` into its chunk of the output.
+#[inline(always)]
+fn phase_moments_plane<R: Real>(grid: &Grid, eos: &Eos, phi: &Field<R>, flow_f: &Field<R>, z: usize, chunk: &mut [R]) {
+    let plane = grid.plane();
     let kappa = eos.kappa;
-    par_planes(out, grid.real_range(2), |z, chunk| {
-        for y in grid.real_range(1) {
-            for x in grid.real_range(0) {
-                let at = phi.index(x, y, z);
-                // SAFETY: real node and its halo neighbours.
-                let p = unsafe { phi.read(at, 0) };
-                let mut grad = [R::zero(); 3];
-                let mut sum = R::zero();
-                crate::each_direction!(moving, I => {
-                    let v = unsafe { phi.read((at as isize + off[I]) as usize, 0) };
-                    sum += v;
-                    for a in 0..3 {
-                        if CF[I][a] != 0.0 {
-                            grad[a] += R::lit(CF[I][a]) * v;
-                        }
-                    }
-                });
-                let grad = grad.map(|g| g * R::lit(GRAD_SCALE));
-                let lap = (sum - R::lit(14.0) * p) * R::lit(LAPLACE_SCALE);
-                let g2 = grad[0] * grad[0] + grad[1] * grad[1] + grad[2] * grad[2];
-                let pw = p.wide();
-                let b = R::lit(eos.p0(pw)) - R::lit(kappa) * p * lap - R::lit(kappa / 6.0) * g2;
-                let fat = flow_f.index(x, y, z);
-                let o = grid.in_plane(x, y);
-                unsafe {
-                    put(chunk, pmoment::B * plane + o, b);
-                    for a in 0..3 {
-                        let u = flow_f.read(fat, super::moments::flow::U + a);
-                        put(chunk, (pmoment::M + a) * plane + o, p * u);
-                        for c in a..3 {
-                            let delta = if a == c { R::lit(1.5) * g2 } else { R::zero() };
-                            let k = R::lit(kappa) * (R::lit(4.5) * grad[a] * grad[c] - delta);
-                            put(chunk, (pmoment::K + strain::at(a, c)) * plane + o, k);
+    let phis: Planes<R, 1> = planes_around(grid, phi, z);
+    let flows: Planes<R, { flow::N }> = planes_around(grid, flow_f, z);
+    for y in grid.real_range(1) {
+        lanes_over!(R, grid.real_range(0), |x, W| {
+            let o = grid.in_plane(x, y);
+            // SAFETY: real nodes and their halo neighbours.
+            let p = unsafe { phis.at::<W>([0; 3], 0, o) };
+            let mut grad = [[R::zero(); W]; 3];
+            let mut sum = [R::zero(); W];
+            crate::each_direction!(moving, I => {
+                let v = unsafe { phis.at::<W>(crate::lattice::C[I], 0, o) };
+                for l in 0..W {
+                    sum[l] += v[l];
+                }
+                for a in 0..3 {
+                    if CF[I][a] != 0.0 {
+                        for l in 0..W {
+                            grad[a][l] += R::lit(CF[I][a]) * v[l];
                         }
                     }
                 }
+            });
+            for g in &mut grad {
+                for v in g.iter_mut() {
+                    *v = R::lit(GRAD_SCALE) * *v;
+                }
             }
-        }
-    });
+            let mut b = [R::zero(); W];
+            let mut g2 = [R::zero(); W];
+            for l in 0..W {
+                let lap = (sum[l] - R::lit(14.0) * p[l]) * R::lit(LAPLACE_SCALE);
+                g2[l] = grad[0][l] * grad[0][l] + grad[1][l] * grad[1][l] + grad[2][l] * grad[2][l];
+                b[l] = R::lit(eos.p0(p[l].wide())) - R::lit(kappa) * p[l] * lap - R::lit(kappa / 6.0) * g2[l];
+            }
+            // SAFETY: a real node of this plane; the chunk holds every phase moment.
+            unsafe { store(chunk, plane, pmoment::B, o, b) };
+            for a in 0..3 {
+                let u = unsafe { flows.at::<W>([0; 3], flow::U + a, o) };
+                unsafe { store::<R, W>(chunk, plane, pmoment::M + a, o, std::array::from_fn(|l| p[l] * u[l])) };
+                for c in a..3 {
+                    let k: [R; W] = std::array::from_fn(|l| {
+                        let delta = if a == c { R::lit(1.5) * g2[l] } else { R::zero() };
+                        R::lit(kappa) * (R::lit(4.5) * grad[a][l] * grad[c][l] - delta)
+                    });
+                    unsafe { store(chunk, plane, pmoment::K + strain::at(a, c), o, k) };
+                }
+            }
+        });
+    }
 }
 
-/// `f_i^c − H_i φ` of Eq. (2.15) in direction `i` from the phase moments at `at`.
+/// `f_i^c − H_i φ` of Eq. (2.15) in direction `I` at the `W` nodes `x − c_I` of the nodes
+/// from in-plane offset `o`, from the phase moments `m` around them.
 ///
 /// # Safety
-/// `at` is a real or halo node of `m`.
+/// Those are real or halo nodes.
 #[inline(always)]
-unsafe fn phase_post_collision<R: Real>(m: &Field<R>, at: usize, i: usize) -> R {
-    let c = CF[i];
-    let mut f = R::lit(F[i]) * unsafe { m.read(at, pmoment::B) };
-    let mut rest = R::zero();
+unsafe fn phase_post_collision<R: Real, const I: usize, const W: usize>(
+    m: &Planes<R, { pmoment::N }>,
+    o: usize,
+) -> [R; W] {
+    let c = CF[I];
+    let ci = crate::lattice::C[I];
+    let from = [-ci[0], -ci[1], -ci[2]];
+    let read = |k: usize| unsafe { m.at::<W>(from, k, o) };
+    let b = read(pmoment::B);
+    let mut f: [R; W] = std::array::from_fn(|l| R::lit(F[I]) * b[l]);
+    let mut rest = [R::zero(); W];
     for a in 0..3 {
         if c[a] != 0.0 {
-            rest += R::lit(3.0 * c[a]) * unsafe { m.read(at, pmoment::M + a) };
-            for b in a..3 {
-                if c[b] != 0.0 {
-                    let w = if a == b { c[a] * c[b] } else { 2.0 * c[a] * c[b] };
-                    rest += R::lit(w) * unsafe { m.read(at, pmoment::K + strain::at(a, b)) };
+            let ma = read(pmoment::M + a);
+            for l in 0..W {
+                rest[l] += R::lit(3.0 * c[a]) * ma[l];
+            }
+            for bb in a..3 {
+                if c[bb] != 0.0 {
+                    let w = if a == bb { c[a] * c[bb] } else { 2.0 * c[a] * c[bb] };
+                    let k = read(pmoment::K + strain::at(a, bb));
+                    for l in 0..W {
+                        rest[l] += R::lit(w) * k[l];
+                    }
                 }
             }
         }
     }
-    f += R::lit(E[i]) * rest;
+    for l in 0..W {
+        f[l] += R::lit(E[I]) * rest[l];
+    }
     f
 }
 
 /// Phase gather, Eq. (2.10) with (2.12): `φ(x, t+1) = φ(x) + Σ_i (f_i^c − H_iφ)(x − c_i)`
-/// at every fluid node; `plane_sum[z]` receives each plane's total of the new φ.
+/// at every fluid node; `plane_sum[z]` receives each plane's total of the new φ, summed in
+/// `x` order.
 pub fn phase_gather<R: Real>(grid: &Grid, m: &Field<R>, phi: &Field<R>, out: &mut Field<R>, plane_sum: &mut [f64]) {
-    let off = m.neighbour_offsets();
     let stride = out.plane_stride();
     let zr = grid.fluid_range(2);
     use rayon::prelude::*;
-    out.data.par_chunks_mut(stride).zip(plane_sum.par_iter_mut()).enumerate().filter(|(z, _)| zr.contains(z)).for_each(
-        |(z, (chunk, total))| {
-            let mut acc_plane = 0.0;
-            for y in grid.fluid_range(1) {
-                for x in grid.fluid_range(0) {
-                    let at = m.index(x, y, z);
-                    // SAFETY: real node; x − c_i is a real or halo node.
-                    let mut v = unsafe { phi.read(phi.index(x, y, z), 0) };
-                    crate::each_direction!(all, I => {
-                        v += unsafe { phase_post_collision(m, (at as isize - off[I]) as usize, I) };
-                    });
-                    acc_plane += v.wide();
-                    unsafe { put(chunk, grid.in_plane(x, y), v) };
+    out.data
+        .par_chunks_mut(stride)
+        .zip(plane_sum.par_iter_mut())
+        .enumerate()
+        .filter(|(z, _)| zr.contains(z))
+        .for_each(|(z, (chunk, total))| simd!(phase_gather_plane(grid, m, phi, z, chunk, total)));
+}
+
+/// [`phase_gather`] of padded plane `z` into its chunk of the output.
+#[inline(always)]
+fn phase_gather_plane<R: Real>(grid: &Grid, m: &Field<R>, phi: &Field<R>, z: usize, chunk: &mut [R], total: &mut f64) {
+    let moments: Planes<R, { pmoment::N }> = planes_around(grid, m, z);
+    let phis: Planes<R, 1> = planes_around(grid, phi, z);
+    let mut acc_plane = 0.0;
+    for y in grid.fluid_range(1) {
+        lanes_over!(R, grid.fluid_range(0), |x, W| {
+            let o = grid.in_plane(x, y);
+            // SAFETY: fluid nodes; x − c_i is a real or halo node.
+            let mut v = unsafe { phis.at::<W>([0; 3], 0, o) };
+            crate::each_direction!(all, I => {
+                let f = unsafe { phase_post_collision::<R, I, W>(&moments, o) };
+                for l in 0..W {
+                    v[l] += f[l];
                 }
+            });
+            for x in v {
+                acc_plane += x.wide();
             }
-            *total = acc_plane;
-        },
-    );
+            // SAFETY: a fluid node of this plane.
+            unsafe { store(chunk, grid.plane(), 0, o, v) };
+        });
+    }
+    *total = acc_plane;
 }
 
 /// The viscosity field μ(φ), interpolated between μ_A (φ_min) and μ_B (φ_max) as
@@ -233,13 +286,12 @@ pub fn viscosity_from_phase<R: Real>(
     out: &mut Field<R>,
 ) {
     let (lo, hi) = range;
-    let plane = grid.plane();
-    for z in grid.real_range(2) {
+    par_planes(out, grid.real_range(2), |z, chunk| {
         for y in grid.real_range(1) {
             for x in grid.real_range(0) {
                 let s = ((phi.get(x, y, z, 0).wide() - lo) / (hi - lo)).clamp(0.0, 1.0);
-                out.data[z * plane + grid.in_plane(x, y)] = R::lit(1.0 / (1.0 / mu_a + s * (1.0 / mu_b - 1.0 / mu_a)));
+                chunk[grid.in_plane(x, y)] = R::lit(1.0 / (1.0 / mu_a + s * (1.0 / mu_b - 1.0 / mu_a)));
             }
         }
-    }
+    });
 }
