@@ -9,8 +9,8 @@ on the periodic box (one generated kernel per stencil and precision, kept in a w
 process). The machine's STREAM triad bandwidth is measured in the same run, first and last.
 
 Writes docs/data/peer_bench.csv (every sample), docs/data/peer_bench.json (median, min and
-max MLUPS per case, bytes per node, fraction of the triad roofline, ratios ours/peer) and
-the chart docs/peer_bench.png. Only ratios within this run mean anything on a shared machine.
+max MLUPS per case, bytes per node, fraction of the triad roofline, ratios ours/peer), the
+same tables as markdown in docs/data/peer_bench.md, and the chart docs/peer_bench.png. Only ratios within this run mean anything on a shared machine.
 """
 
 import csv
@@ -121,6 +121,28 @@ def chart(rows, path):
     fig.savefig(path, dpi=110)
 
 
+def markdown(meta, rows, ratios):
+    """The run's tables for docs/performance.md."""
+    triad = ", ".join(f"{t} thread(s) {max(v):.1f} GB/s" for t, v in meta["triad_gb_per_s"].items())
+    out = [
+        f"Run of `bash examples/peer/run.sh {meta['rounds']} {meta['steps']}` at commit {meta['commit']}, {meta['started']} UTC, "
+        f"{meta['cpu']} ({meta['cores']} cores), load average {meta['load_start']:.1f} at the start and {meta['load_end']:.1f} at the end; "
+        f"STREAM triad {triad}.",
+        "",
+        "| code | case | precision | threads | MLUPS median (min–max) | bytes/node | % of triad roofline |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        out.append(
+            f"| {r['code']} | {r['case']} | {r['precision']} | {r['threads']} | {r['median']:.1f} ({r['min']:.1f}–{r['max']:.1f}) "
+            f"| {r['bytes_per_node']} | {100 * r['roofline_fraction']:.1f} |"
+        )
+    out += ["", "| ours / lbmpy D3Q15 (same round) | precision | threads | median (min–max) |", "|---|---|---|---|"]
+    for q in ratios:
+        out.append(f"| capsule-lbm {q['ours']} | {q['precision']} | {q['threads']} | {q['median']:.2f} ({q['min']:.2f}–{q['max']:.2f}) |")
+    return "\n".join(out) + "\n"
+
+
 def main():
     rounds = int(sys.argv[1]) if len(sys.argv) > 1 else 5
     steps = int(sys.argv[2]) if len(sys.argv) > 2 else 100
@@ -161,6 +183,7 @@ def main():
             w.writerow({k: s[k] for k in w.fieldnames})
     (data / "peer_bench.json").write_text(json.dumps(dict(meta=meta, cases=rows, ratios=ratios), indent=1) + "\n")
     chart(rows, ROOT / "docs" / "peer_bench.png")
+    (data / "peer_bench.md").write_text(markdown(meta, rows, ratios))
     print(f"{'code':<14} {'case':<9} {'prec':<4} {'thr':>3} {'median':>8} {'min':>8} {'max':>8} {'B/node':>7} {'roof %':>7}")
     for r in rows:
         print(f"{r['code']:<14} {r['case']:<9} {r['precision']:<4} {r['threads']:>3} {r['median']:8.1f} {r['min']:8.1f} {r['max']:8.1f} {r['bytes_per_node']:7d} {100 * r['roofline_fraction']:7.1f}")
