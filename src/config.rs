@@ -152,15 +152,112 @@ pub const EMBEDDED_DEFAULT: &str = r#"{
   "nu": 0.1
 }"#;
 
+/// Longest message of a scene error, in bytes (the C ABI's smallest documented buffer is
+/// twice this).
+pub const MAX_MESSAGE_BYTES: usize = 256;
+
 impl SceneConfig {
-    /// Parses a scene from JSON; `None` or an empty string gives the embedded default.
+    /// Parses a scene from JSON text; `None` gives the embedded default. The text must be one
+    /// JSON object (`{}` is the default scene): empty text, arrays and other values are
+    /// refused. An error names the key with its JSON path (`domain[1]`) and fits in
+    /// [`MAX_MESSAGE_BYTES`].
     pub fn from_json(json: Option<&str>) -> Result<Self> {
-        let text = match json.map(str::trim) {
-            None | Some("") => EMBEDDED_DEFAULT,
-            Some(t) => t,
+        let text = json.unwrap_or(EMBEDDED_DEFAULT);
+        let what = match text.trim_start().chars().next() {
+            Some('{') => None,
+            None => Some("empty text"),
+            Some('[') => Some("an array"),
+            Some('"') => Some("a string"),
+            Some('t' | 'f') => Some("a boolean"),
+            Some('n') => Some("null"),
+            Some(c) if c == '-' || c.is_ascii_digit() => Some("a number"),
+            Some(_) => Some("text that is not JSON"),
         };
-        serde_json::from_str(text).map_err(|e| Error::invalid(format!("scene JSON: {e}")))
+        if let Some(what) = what {
+            return Err(Error::invalid(format!(
+                "scene JSON: a scene is a JSON object such as {{\"radius\": 6}} ({{}} is the default scene), not {what}"
+            )));
+        }
+        let mut de = serde_json::Deserializer::from_str(text);
+        let config = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+            let path = e.path().to_string();
+            scene_json_error((path != "." && path != "?").then_some(&path), &e.into_inner())
+        })?;
+        de.end().map_err(|e| scene_json_error(None, &e))?;
+        Ok(config)
     }
+}
+
+/// The message of a JSON error at key `path` of a scene: serde's type names in the words of
+/// `docs/scenes.md`, a nearby key instead of the list of every key, quoted user text clipped,
+/// at most [`MAX_MESSAGE_BYTES`].
+fn scene_json_error(mut path: Option<&str>, e: &serde_json::Error) -> Error {
+    let mut m = e.to_string();
+    for (serde, ours) in [
+        ("expected f64", "expected a number"),
+        ("expected u64", "expected a whole number >= 0"),
+        ("expected u32", "expected a whole number >= 0"),
+        ("expected usize", "expected a whole number >= 0"),
+    ] {
+        m = m.replace(serde, ours);
+    }
+    if path.is_some() && m.starts_with("trailing characters") {
+        // The only arrays of a scene have three elements; serde_json stops after the third.
+        m = m.replacen("trailing characters", "too many elements, expected an array of length 3", 1);
+    }
+    if let Some(rest) = m.strip_prefix("unknown field `")
+        && let Some((name, tail)) = rest.split_once('`')
+    {
+        let at = tail.find(" at line ").map_or("", |i| &tail[i..]);
+        let hint = crate::interface::nearest_scene_key(name).map_or(String::new(), |k| format!("did you mean `{k}`? "));
+        m = format!("unknown field `{name}` ({hint}every key: docs/scenes.md){at}");
+        path = None; // the path ends in the unknown key itself
+    }
+    let m = match path {
+        Some(p) => format!("scene JSON, key `{}`: {m}", clip(p, 48)),
+        None => format!("scene JSON: {m}"),
+    };
+    Error::invalid(fit_message(&clip_quoted(&m, 48)))
+}
+
+/// `s` cut to `n` characters, with "…" when cut.
+fn clip(s: &str, n: usize) -> String {
+    match s.char_indices().nth(n) {
+        Some((i, _)) => format!("{}…", &s[..i]),
+        None => s.to_string(),
+    }
+}
+
+/// `m` with every run of text between quotes (`` ` `` or `"`) cut to `n` characters.
+fn clip_quoted(m: &str, n: usize) -> String {
+    let mut out = String::with_capacity(m.len().min(4 * MAX_MESSAGE_BYTES));
+    let (mut inside, mut run) = (false, 0);
+    for c in m.chars() {
+        if c == '`' || c == '"' {
+            inside = !inside;
+            run = 0;
+            out.push(c);
+        } else if !inside || run < n {
+            run += 1;
+            out.push(c);
+        } else if run == n {
+            run += 1;
+            out.push('…');
+        }
+    }
+    out
+}
+
+/// `m` cut at a character boundary to [`MAX_MESSAGE_BYTES`], ending in "…" when cut.
+pub(crate) fn fit_message(m: &str) -> String {
+    if m.len() <= MAX_MESSAGE_BYTES {
+        return m.to_string();
+    }
+    let mut end = MAX_MESSAGE_BYTES - '…'.len_utf8();
+    while !m.is_char_boundary(end) {
+        end -= 1;
+    }
+    format!("{}…", &m[..end])
 }
 
 /// The body of a resolved scene.
@@ -237,7 +334,7 @@ fn check(name: &str, v: f64, lo: f64, hi: f64, open_lo: bool) -> Result<f64> {
         Ok(v)
     } else {
         let l = if open_lo { "(" } else { "[" };
-        Err(Error::out_of_range(name, v, &format!("allowed {l}{}, {}]", short(lo), short(hi))))
+        Err(Error::out_of_range(name, short(v), &format!("allowed {l}{}, {}]", short(lo), short(hi))))
     }
 }
 
@@ -322,7 +419,8 @@ impl Scene {
         let phase_field = match (c.phase_field, eta == 1.0) {
             (PhaseMode::Off, false) => {
                 return Err(Error::invalid(format!(
-                    "`phase_field` = \"off\" with `viscosity_ratio` = {eta}: φ sets μ when η ≠ 1; use \"auto\" or \"on\""
+                    "`phase_field` = \"off\" with `viscosity_ratio` = {}: φ sets μ when η ≠ 1; use \"auto\" or \"on\"",
+                    short(eta)
                 )));
             }
             (PhaseMode::Off, true) => false,
@@ -405,27 +503,6 @@ impl Scene {
                 time_length = 1.0;
             }
         }
-        let peak = match kind {
-            SceneKind::Shear => wall_velocity,
-            SceneKind::Pipe => DUCT_PEAK_TO_MEAN * drive_scale,
-            SceneKind::Periodic => c.initial_velocity.map_or(0.0, |u| u.iter().map(|v| v * v).sum::<f64>().sqrt()),
-        };
-        if peak > speed_limit(nu) {
-            return Err(Error::invalid(format!(
-                "predicted peak speed |u| = {peak:.4} exceeds the stable limit {:.4} = 0.1 + 0.5·nu at nu = {nu}; \
-                 lower `Re` (or the drive) or raise `nu`",
-                speed_limit(nu)
-            )));
-        }
-        if kind != SceneKind::Periodic && drive_scale <= 0.0 {
-            return Err(Error::invalid(
-                "the scene has no drive: `Re`, `wall_velocity` or `pressure_drop` must be positive",
-            ));
-        }
-        let steps_per_time = time_length / drive_scale;
-        wall_velocity = if kind == SceneKind::Shear { wall_velocity } else { 0.0 };
-        pressure_drop = if kind == SceneKind::Shear { 0.0 } else { pressure_drop };
-
         let initial_velocity = match (kind, c.initial_velocity) {
             (SceneKind::Periodic, Some(u)) => {
                 for (a, &v) in u.iter().enumerate() {
@@ -436,6 +513,28 @@ impl Scene {
             (_, Some(_)) => return Err(Error::invalid("`initial_velocity` applies to the periodic scene only")),
             (_, None) => [0.0; 3],
         };
+        let peak = match kind {
+            SceneKind::Shear => wall_velocity,
+            SceneKind::Pipe => DUCT_PEAK_TO_MEAN * drive_scale,
+            SceneKind::Periodic => initial_velocity.iter().map(|v| v * v).sum::<f64>().sqrt(),
+        };
+        if peak > speed_limit(nu) {
+            return Err(Error::invalid(format!(
+                "predicted peak speed |u| = {} exceeds the stable limit {} = 0.1 + 0.5·nu at nu = {}; \
+                 lower `Re` (or the drive) or raise `nu`",
+                short(peak),
+                short(speed_limit(nu)),
+                short(nu)
+            )));
+        }
+        if kind != SceneKind::Periodic && drive_scale <= 0.0 {
+            return Err(Error::invalid(
+                "the scene has no drive: `Re`, `wall_velocity` or `pressure_drop` must be positive",
+            ));
+        }
+        let steps_per_time = time_length / drive_scale;
+        wall_velocity = if kind == SceneKind::Shear { wall_velocity } else { 0.0 };
+        pressure_drop = if kind == SceneKind::Shear { 0.0 } else { pressure_drop };
 
         let body = Self::resolve_body(c, kind, shape, radius, &grid, nu, drive_scale)?;
         let g = match (&body, kind) {
@@ -536,9 +635,10 @@ impl Scene {
         if k1 > k1_max && std::env::var_os("CAPSULE_NO_PREFLIGHT").is_none() {
             return Err(Error::invalid(format!(
                 "membrane too stiff for the explicit coupling: K1 = {k1:.4e} exceeds the stable limit {k1_max:.4e} \
-                 ({}, mean edge l0 = {mean_edge:.3}, nu = {nu}, coupling_velocity {coupling:?}); \
+                 ({}, mean edge l0 = {mean_edge:.3}, nu = {}, coupling_velocity {coupling:?}); \
                  raise `G`, lower `Re` or `nu`, or use a coarser `mesh_level`",
-                k1_limit_formula(coupling)
+                k1_limit_formula(coupling),
+                short(nu)
             )));
         }
         check_viscosity_accuracy(nu, radius)?;

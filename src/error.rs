@@ -5,9 +5,11 @@
 use std::fmt;
 
 /// `x` to six significant digits, without the binary noise of a computed bound
-/// (0.10120000000000001 → 0.1012).
-pub(crate) fn short(x: f64) -> String {
-    format!("{x:.5e}").parse::<f64>().map_or_else(|_| x.to_string(), |r| r.to_string())
+/// (0.10120000000000001 → 0.1012), in exponent form outside [1e-4, 1e7) (1e-300, not 300
+/// digits), so that a number in a message takes at most 13 bytes.
+pub fn short(x: f64) -> String {
+    let r = format!("{x:.5e}").parse::<f64>().unwrap_or(x);
+    if r == 0.0 || !r.is_finite() || (1e-4..1e7).contains(&r.abs()) { r.to_string() } else { format!("{r:e}") }
 }
 
 /// What went wrong, for programs that react to it (the C ABI maps each to a status code).
@@ -95,6 +97,28 @@ mod tests {
             ErrorKind::WrongState => 2,
             ErrorKind::Io => 3,
             ErrorKind::Internal => 4,
+        }
+    }
+
+    #[test]
+    fn short_numbers_stay_short() {
+        use super::short;
+        let cases = [
+            (0.10120000000000001, "0.1012"),
+            (1e-300, "1e-300"),
+            (-1e300, "-1e300"),
+            (4.0, "4"),
+            (1.2345678e-7, "1.23457e-7"),
+            (123456.0, "123456"),
+            (f64::NAN, "NaN"),
+            (f64::NEG_INFINITY, "-inf"),
+            (0.0, "0"),
+        ];
+        for (x, want) in cases {
+            assert_eq!(short(x), want, "{x:e}");
+        }
+        for x in [f64::MIN_POSITIVE, f64::MAX, -5e-324, -1.0 / 3.0, -1e7, -9.999994e6, -1.234567e-4] {
+            assert!(short(x).len() <= 13, "{x:e}: {}", short(x));
         }
     }
 

@@ -17,7 +17,7 @@
 
 use crate::config::{BodySpec, CouplingVelocity, Scene, SceneConfig, SceneKind, ShapeKind};
 use crate::coupling;
-use crate::error::{Error, ErrorKind, Result};
+use crate::error::{Error, ErrorKind, Result, short};
 use crate::fluid::{FluidParams, FluidState, NodeForce, StepReport, Values, with_fluid};
 use crate::membrane::{Membrane, Mesh, Moduli, Shape, WatchLimits, measure};
 use crate::watchdog;
@@ -293,12 +293,12 @@ impl Simulation {
         let limit = crate::config::speed_limit(self.scene.nu);
         let uw = self.scene.wall_velocity;
         if !ratio.is_finite() || (ratio * uw).abs() > limit {
-            let max = if uw > 0.0 { limit / uw } else { f64::INFINITY };
-            return Err(Error::out_of_range(
-                "wall_velocity",
-                ratio,
-                &format!("finite, |ratio| ≤ {max:.4} (|u_w| ≤ {limit:.4})"),
-            ));
+            let range = if uw > 0.0 {
+                format!("finite, |ratio| ≤ {} (|u_w| ≤ {})", short(limit / uw), short(limit))
+            } else {
+                "finite".to_string()
+            };
+            return Err(Error::out_of_range("wall_velocity", short(ratio), &range));
         }
         self.inputs.wall_velocity = ratio;
         self.apply_inputs();
@@ -311,7 +311,11 @@ impl Simulation {
         let peak = crate::config::DUCT_PEAK_TO_MEAN * self.scene.drive_scale;
         let max = if self.scene.kind == SceneKind::Pipe { limit / peak } else { 1e6 };
         if !ratio.is_finite() || ratio.abs() > max {
-            return Err(Error::out_of_range("pressure_drop", ratio, &format!("finite, |ratio| ≤ {max:.4}")));
+            return Err(Error::out_of_range(
+                "pressure_drop",
+                short(ratio),
+                &format!("finite, |ratio| ≤ {}", short(max)),
+            ));
         }
         self.inputs.pressure_drop = ratio;
         self.apply_inputs();
@@ -332,7 +336,7 @@ impl Simulation {
     /// Advances the scene time by `dt` (t* units), running whole lattice steps.
     pub fn advance(&mut self, dt: f64) -> Result<()> {
         if !dt.is_finite() || dt < 0.0 {
-            return Err(Error::out_of_range("dt", dt, "finite and ≥ 0"));
+            return Err(Error::out_of_range("dt", short(dt), "finite and ≥ 0"));
         }
         self.advance_to(self.obs.time + dt)
     }
@@ -341,7 +345,11 @@ impl Simulation {
     /// ⌊t · steps_per_time⌋ and carries the remainder, so repeated calls never drift.
     pub fn advance_to(&mut self, t: f64) -> Result<()> {
         if !t.is_finite() || t < self.obs.time {
-            return Err(Error::out_of_range("t", t, &format!("finite and ≥ the current time {}", self.obs.time)));
+            return Err(Error::out_of_range(
+                "t",
+                short(t),
+                &format!("finite and ≥ the current time {}", self.obs.time),
+            ));
         }
         self.refuse_if_faulted()?;
         let target_steps = (t * self.scene.steps_per_time + 1e-9).floor() as u64;
@@ -504,7 +512,7 @@ impl Simulation {
             if !xyz[a].is_finite() || (self.fluid.walled(a) && !(xyz[a] >= 0.0 && xyz[a] <= l[a] as f64)) {
                 return Err(Error::out_of_range(
                     &format!("xyz[{a}]"),
-                    xyz[a],
+                    short(xyz[a]),
                     &format!("finite, in [0, {}] on a walled axis", l[a]),
                 ));
             }

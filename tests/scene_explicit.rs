@@ -20,7 +20,7 @@ fn round_trip(json: &str) -> (Scene, Scene) {
 #[test]
 fn every_scene_kind_resolves_to_the_same_numbers() {
     for json in [
-        "",
+        capsule_lbm::config::EMBEDDED_DEFAULT,
         r#"{"scene":"shear","radius":4,"domain":[24,16,24],"G":0.1,"Re":0.1,"nu":0.1,"mesh_level":2}"#,
         r#"{"scene":"shear","radius":4,"domain":[24,16,24],"K1":0.01,"wall_velocity":0.01,"shape":"biconcave"}"#,
         r#"{"scene":"pipe","radius":4,"domain":[32,16,16],"offset_z":0.2,"viscosity_ratio":1.4}"#,

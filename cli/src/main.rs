@@ -222,11 +222,18 @@ fn load_config(path: Option<&std::path::Path>, set: &[String]) -> Result<SceneCo
         Some(p) => {
             let text = std::fs::read_to_string(p)
                 .map_err(|e| Error::new(capsule_lbm::ErrorKind::Io, format!("{}: {e}", p.display())))?;
+            if text.trim().is_empty() {
+                return Err(Error::invalid(format!(
+                    "{}: the scene file is empty; a scene is a JSON object ({{}} is the default scene)",
+                    p.display()
+                )));
+            }
             (text, p.display().to_string())
         }
     };
-    let text = if set.is_empty() { text } else { capsule_lbm::interface::with_overrides(&text, set)? };
-    SceneConfig::from_json(Some(&text)).map_err(|e| Error::invalid(format!("{origin}: {}", e.message())))
+    let named = |e: Error| Error::invalid(format!("{origin}: {}", e.message()));
+    let text = if set.is_empty() { text } else { capsule_lbm::interface::with_overrides(&text, set).map_err(named)? };
+    SceneConfig::from_json(Some(&text)).map_err(named)
 }
 
 /// One CSV row of `o`, the columns of [`OUTPUTS`].

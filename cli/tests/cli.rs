@@ -66,3 +66,20 @@ fn set_overrides_and_the_scene_command_round_trip() {
     let o = cli(&["run", &f, "--set", "radios=3", "--quiet"]);
     assert!(String::from_utf8_lossy(&o.stderr).contains("`radios` is not a scene key"));
 }
+
+#[test]
+fn an_empty_scene_file_is_refused_and_no_file_is_the_default() {
+    for (name, text) in [("empty.json", ""), ("blank.json", " \n\t\n"), ("array.json", "[]")] {
+        let f = scene_file(name, text);
+        for args in [vec!["scene", &f], vec!["scene", &f, "--set", "G=0.2"]] {
+            let o = cli(&args);
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert!(
+                !o.status.success() && err.contains(&f) && err.contains("a scene is a JSON object"),
+                "{args:?}: {err}"
+            );
+        }
+    }
+    let v: serde_json::Value = serde_json::from_str(&stdout(&cli(&["scene"]))).unwrap();
+    assert_eq!((v["radius"].as_f64(), v["G"].as_f64()), (Some(6.0), Some(0.075)), "the embedded default");
+}

@@ -188,7 +188,7 @@ pub unsafe extern "C" fn capsule_init(
     let r = boundary::catch(|| {
         need(out, "out")?;
         // SAFETY: the caller's contract.
-        let json = unsafe { opt_str(scene_json, "scene_json") }?;
+        let json = unsafe { opt_str(scene_json, "scene_json") }?.filter(|j| !j.is_empty());
         // Built off the host's thread (it spawns the worker pool), so that the host may
         // dlclose the library after capsule_free (see `capsule_lbm::host::off_thread`).
         let sim = lbm::host::off_thread(|| Simulation::from_json(json))?;

@@ -237,9 +237,35 @@ pub fn scene_key(name: &str) -> Option<&'static SceneKey> {
     SCENE_KEYS.iter().find(|k| k.name == name)
 }
 
+/// The scene key closest to `name` (edit distance, ignoring case), if it is within a third
+/// of the name's length (at least 1): the hint of an unknown-key message.
+pub fn nearest_scene_key(name: &str) -> Option<&'static str> {
+    let name: Vec<char> = name.to_lowercase().chars().collect();
+    if name.len() > 64 {
+        return None;
+    }
+    let distance = |key: &str| {
+        let key: Vec<char> = key.to_lowercase().chars().collect();
+        let mut row: Vec<usize> = (0..=key.len()).collect();
+        for (i, a) in name.iter().enumerate() {
+            let mut diagonal = row[0];
+            row[0] = i + 1;
+            for (j, b) in key.iter().enumerate() {
+                let next = (diagonal + usize::from(a != b)).min(row[j] + 1).min(row[j + 1] + 1);
+                diagonal = row[j + 1];
+                row[j + 1] = next;
+            }
+        }
+        row[key.len()]
+    };
+    let (best, d) = SCENE_KEYS.iter().map(|k| (k.name, distance(k.name))).min_by_key(|&(_, d)| d)?;
+    (d <= (name.len() / 3).max(1)).then_some(best)
+}
+
 /// `text` (a scene file) with `KEY=VALUE` overrides applied: each value is read as JSON, and
-/// a bare word that is not JSON as a string (`--set shape=biconcave`). A key that is not a
-/// scene key is refused by name; the result is validated like any scene file.
+/// a bare word that is not JSON as a string (`--set shape=biconcave`). Empty `text` stands for
+/// the embedded default scene. A key that is not a scene key is refused by name; the result is
+/// validated like any scene file.
 pub fn with_overrides(text: &str, overrides: &[String]) -> crate::error::Result<String> {
     let text = if text.trim().is_empty() { crate::config::EMBEDDED_DEFAULT } else { text };
     let mut scene: serde_json::Map<String, serde_json::Value> = serde_json::from_str(text)
@@ -250,11 +276,10 @@ pub fn with_overrides(text: &str, overrides: &[String]) -> crate::error::Result<
             .ok_or_else(|| crate::error::Error::invalid(format!("override {o:?} is not KEY=VALUE (e.g. G=0.3)")))?;
         let key = key.trim();
         if scene_key(key).is_none() {
-            let names: Vec<&str> = SCENE_KEYS.iter().map(|k| k.name).collect();
-            return Err(crate::error::Error::invalid(format!(
-                "override `{key}` is not a scene key; the keys are {}",
-                names.join(", ")
-            )));
+            let hint = nearest_scene_key(key).map_or(String::new(), |k| format!("did you mean `{k}`? "));
+            return Err(crate::error::Error::invalid(crate::config::fit_message(&format!(
+                "override `{key}` is not a scene key ({hint}every key: docs/scenes.md)"
+            ))));
         }
         let v = serde_json::from_str(value.trim()).unwrap_or_else(|_| serde_json::Value::String(value.trim().into()));
         scene.insert(key.to_string(), v);

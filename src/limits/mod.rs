@@ -52,10 +52,10 @@ pub(crate) fn check_viscosity_accuracy(nu: f64, radius: f64) -> Result<()> {
     }
     Err(Error::invalid(format!(
         "parameter `nu` = {} is too small for a body of radius {radius}: the scheme's own k^4 dissipation \
-         makes the fluid {:.0} % more viscous than nu on a wavelength of one diameter (allowed up to +{:.0} %); \
+         makes the fluid {} % more viscous than nu on a wavelength of one diameter (allowed up to +{:.0} %); \
          use nu >= {:.4}, or a larger `radius`",
         short(nu),
-        100.0 * error,
+        short((100.0 * error).round()),
         100.0 * MAX_VISCOSITY_ERROR,
         smallest_accurate_nu(k, MAX_VISCOSITY_ERROR)
     )))

@@ -64,7 +64,11 @@ impl McapRecorder {
             match v {
                 None => Ok(0.0),
                 Some(x) if x.is_finite() && x >= 0.0 => Ok(x),
-                Some(x) => Err(Error::out_of_range(name, x, "finite and ≥ 0 (0 = every communication step)")),
+                Some(x) => Err(Error::out_of_range(
+                    name,
+                    crate::error::short(x),
+                    "finite and ≥ 0 (0 = every communication step)",
+                )),
             }
         };
         let mesh_interval = interval("mesh_interval", options.mesh_interval)?;
@@ -72,7 +76,13 @@ impl McapRecorder {
         let flush = match options.flush_interval_s {
             None => DEFAULT_FLUSH_INTERVAL_S,
             Some(x) if x.is_finite() && x > 0.0 && x <= 3600.0 => x,
-            Some(x) => return Err(Error::out_of_range("flush_interval_s", x, "finite, in (0, 3600] seconds")),
+            Some(x) => {
+                return Err(Error::out_of_range(
+                    "flush_interval_s",
+                    crate::error::short(x),
+                    "finite, in (0, 3600] seconds",
+                ));
+            }
         };
         let io = |e: &dyn std::fmt::Display| Error::new(ErrorKind::Io, format!("trace {}: {e}", path.display()));
         let file = File::create(path).map_err(|e| io(&e))?;

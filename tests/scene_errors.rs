@@ -1,0 +1,110 @@
+//! Scene errors name the key with its JSON path, print numbers in short form and fit in
+//! 256 bytes with their reason; text that is not one JSON object is refused.
+
+use capsule_lbm::config::MAX_MESSAGE_BYTES;
+use capsule_lbm::{ErrorKind, Scene, SceneConfig};
+
+/// The error of `json`, from parsing or from resolving (nothing is allocated for the fluid).
+fn error(json: &str) -> capsule_lbm::Error {
+    match SceneConfig::from_json(Some(json)) {
+        Err(e) => e,
+        Ok(c) => Scene::resolve(c).err().unwrap_or_else(|| panic!("{json}: accepted")),
+    }
+}
+
+/// Each bad scene with words its message must contain: the key as its JSON path and the reason.
+const CASES: &[(&str, &[&str])] = &[
+    (r#"{"radius":"4"}"#, &["scene JSON, key `radius`: ", "invalid type: string \"4\", expected a number"]),
+    (r#"{"domain":[32,32,32,32]}"#, &["key `domain`: ", "too many elements, expected an array of length 3"]),
+    (r#"{"domain":[32,32]}"#, &["key `domain`: ", "invalid length 2, expected an array of length 3"]),
+    (r#"{"domain":[32,-1,32]}"#, &["key `domain[1]`: ", "expected a whole number >= 0"]),
+    (r#"{"domain":[32,32.5,32]}"#, &["key `domain[1]`: ", "floating point `32.5`"]),
+    (r#"{"mesh_level":2.5}"#, &["key `mesh_level`: ", "expected a whole number >= 0"]),
+    (r#"{"scene":"periodic","initial_velocity":[0,"a",0]}"#, &["key `initial_velocity[1]`: ", "expected a number"]),
+    (r#"{"equilibration_steps":1e18}"#, &["key `equilibration_steps`: ", "floating point `1e+18`"]),
+    (r#"{"equilibration_steps":-1}"#, &["key `equilibration_steps`: ", "integer `-1`"]),
+    (r#"{"threads":"2"}"#, &["key `threads`: ", "expected a whole number >= 0"]),
+    (r#"{"volume_correction":1}"#, &["key `volume_correction`: ", "expected a boolean"]),
+    (r#"{"scene":"tube"}"#, &["key `scene`: ", "unknown variant `tube`"]),
+    (r#"{"precision":"f16"}"#, &["key `precision`: ", "f16"]),
+    (r#"{"radiuss":4}"#, &["unknown field `radiuss`", "did you mean `radius`?", "docs/scenes.md"]),
+    (r#"{"re":0.1}"#, &["unknown field `re`", "did you mean `Re`?"]),
+    (r#"{"radius":4,"radius":5}"#, &["duplicate field `radius`"]),
+    (r#"{"radius":4} {"radius":5}"#, &["scene JSON: trailing characters"]),
+    (r#"{"scene":"shear","#, &["scene JSON", "EOF"]),
+    ("[]", &["a scene is a JSON object", "not an array"]),
+    ("[1,2,3]", &["a scene is a JSON object", "not an array"]),
+    ("42", &["a scene is a JSON object", "not a number"]),
+    (r#""shear""#, &["a scene is a JSON object", "not a string"]),
+    ("null", &["a scene is a JSON object", "not null"]),
+    ("true", &["a scene is a JSON object", "not a boolean"]),
+    ("", &["a scene is a JSON object", "not empty text"]),
+    (" \n\t ", &["a scene is a JSON object", "not empty text"]),
+    // Resolution: the key, its value in short form and the range.
+    (r#"{"nu":1e-300}"#, &["parameter `nu` = 1e-300", "use nu >= "]),
+    (r#"{"nu":1e300}"#, &["parameter `nu` = 1e300 is out of range: allowed (0, 0.4]"]),
+    (r#"{"radius":1e300}"#, &["parameter `radius` = 1e300 is out of range: allowed [1, 10000]"]),
+    (r#"{"radius":-1e-300}"#, &["parameter `radius` = -1e-300"]),
+    (r#"{"viscosity_ratio":1e300}"#, &["parameter `viscosity_ratio` = 1e300"]),
+    (r#"{"viscosity_ratio":1e-300,"phase_field":"off"}"#, &["`phase_field`", "`viscosity_ratio` = 1e-300"]),
+    (r#"{"K1":1e300}"#, &["parameter `K1` = 1e300"]),
+    (r#"{"G":1e-300}"#, &["too stiff", "`G`"]),
+    (r#"{"G":1e300}"#, &["parameter `G` = 1e300"]),
+    (r#"{"Re":1e300}"#, &["parameter `Re` = 1e300"]),
+    (r#"{"wall_velocity":1e300}"#, &["parameter `wall_velocity` = 1e300"]),
+    (r#"{"scene":"pipe","pressure_drop":1e300}"#, &["parameter `pressure_drop` = 1e300"]),
+    (r#"{"scene":"pipe","offset_z":1e300}"#, &["parameter `offset_z` = 1e300"]),
+    (r#"{"scene":"periodic","initial_velocity":[1e300,0,0]}"#, &["parameter `initial_velocity[0]` = 1e300"]),
+    (r#"{"threads":100000}"#, &["parameter `threads` = 100000"]),
+    (r#"{"mesh_level":4000000000}"#, &["parameter `mesh_level` = 4e9"]),
+    (r#"{"domain":[18446744073709551615,8,8]}"#, &["parameter `domain[0]` = 1.84467e19"]),
+];
+
+#[test]
+fn messages_name_the_key_and_the_reason() {
+    for (json, words) in CASES {
+        let e = error(json);
+        assert_eq!(e.kind(), ErrorKind::InvalidInput, "{json}: {e}");
+        for w in *words {
+            assert!(e.message().contains(w), "{json}: message `{e}` lacks `{w}`");
+        }
+    }
+}
+
+#[test]
+fn every_message_fits_in_256_bytes() {
+    let long = "x".repeat(10_000);
+    let mut scenes: Vec<String> = CASES.iter().map(|(j, _)| j.to_string()).collect();
+    scenes.extend([
+        format!(r#"{{"scene":"{long}"}}"#),
+        format!(r#"{{"{long}":1}}"#),
+        format!(r#"{{"radius":"{long}"}}"#),
+        format!(r#"{{"precision":"{long}"}}"#),
+        format!(r#"{{"radius":1{}}}"#, "0".repeat(400)),
+        format!(r#"{{"nu":0.{}1}}"#, "0".repeat(400)),
+        format!("[{long}]"),
+        long.clone(),
+    ]);
+    for json in &scenes {
+        let e = error(json);
+        let head: String = json.chars().take(60).collect();
+        assert!(e.message().len() <= MAX_MESSAGE_BYTES, "{head}: {} bytes: {e}", e.message().len());
+        assert!(e.message().len() > 20, "{head}: {e}");
+    }
+    // The long key and the long value are clipped, not the reason.
+    let e = error(&format!(r#"{{"{long}":1}}"#));
+    assert!(e.message().contains("unknown field `xxxx") && e.message().contains("docs/scenes.md"), "{e}");
+    let e = error(&format!(r#"{{"radius":"{long}"}}"#));
+    assert!(e.message().contains("key `radius`") && e.message().contains("expected a number"), "{e}");
+}
+
+#[test]
+fn no_text_is_the_default_scene_and_an_empty_object_too() {
+    let default = Scene::resolve(SceneConfig::from_json(None).unwrap()).unwrap();
+    let empty_object = Scene::resolve(SceneConfig::from_json(Some("{}")).unwrap()).unwrap();
+    let embedded =
+        Scene::resolve(SceneConfig::from_json(Some(capsule_lbm::config::EMBEDDED_DEFAULT)).unwrap()).unwrap();
+    assert_eq!(default, embedded);
+    assert_eq!(empty_object.config, SceneConfig::default());
+    assert_eq!(SceneConfig::from_json(Some(" {\"radius\": 6}\n")).unwrap().radius, Some(6.0));
+}
