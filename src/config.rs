@@ -133,6 +133,8 @@ pub struct SceneConfig {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub threads: Option<usize>,
     #[serde(skip_serializing_if = "Option::is_none")]
+    pub memory_limit_mib: Option<u64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub coupling_velocity: Option<CouplingVelocity>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub volume_correction: Option<bool>,
@@ -327,6 +329,67 @@ pub struct Scene {
     pub precision: Precision,
 }
 
+/// Environment variable with the memory limit in MiB, used when a scene has no
+/// `memory_limit_mib`.
+pub const MEMORY_LIMIT_ENV: &str = "CAPSULE_LBM_MEMORY_LIMIT_MIB";
+
+/// Memory limit when `/proc/meminfo` cannot be read: 8 GiB.
+pub const FALLBACK_MEMORY_LIMIT: u64 = 8 << 30;
+
+const MIB: u64 = 1 << 20;
+
+/// The most memory a scene may need ([`Scene::memory_estimate`]) and where that number comes
+/// from, for messages.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct MemoryLimit {
+    /// Bytes.
+    pub bytes: u64,
+    /// `memory_limit_mib`, the environment variable, or half of `MemAvailable`.
+    pub source: String,
+}
+
+/// The memory limit of a scene: its key `memory_limit_mib` if given, else the environment
+/// variable [`MEMORY_LIMIT_ENV`] (MiB), else half of `MemAvailable` in `/proc/meminfo`, else
+/// [`FALLBACK_MEMORY_LIMIT`].
+pub fn memory_limit(memory_limit_mib: Option<u64>) -> Result<MemoryLimit> {
+    const MAX_MIB: f64 = 1e9;
+    if let Some(m) = memory_limit_mib {
+        let m = check("memory_limit_mib", m as f64, 1.0, MAX_MIB, false)? as u64;
+        return Ok(MemoryLimit { bytes: m * MIB, source: "`memory_limit_mib`".into() });
+    }
+    if let Some(v) = std::env::var_os(MEMORY_LIMIT_ENV) {
+        let text = v.to_string_lossy();
+        return match text.trim().parse::<u64>() {
+            Ok(m) if (1..=MAX_MIB as u64).contains(&m) => {
+                Ok(MemoryLimit { bytes: m * MIB, source: format!("{MEMORY_LIMIT_ENV} = {m}") })
+            }
+            _ => Err(Error::invalid(fit_message(&format!(
+                "environment variable {MEMORY_LIMIT_ENV} = {:?} is not a whole number of MiB in [1, 1e9]",
+                text.chars().take(32).collect::<String>()
+            )))),
+        };
+    }
+    let available = std::fs::read_to_string("/proc/meminfo").ok().and_then(|m| {
+        let line = m.lines().find(|l| l.starts_with("MemAvailable:"))?;
+        let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+        Some(kib * 1024)
+    });
+    Ok(match available {
+        Some(b) => MemoryLimit { bytes: b / 2, source: format!("half of MemAvailable, {}", human_bytes(b)) },
+        None => MemoryLimit { bytes: FALLBACK_MEMORY_LIMIT, source: "/proc/meminfo unreadable: 8 GiB".into() },
+    })
+}
+
+/// `bytes` in MiB or GiB to four significant digits.
+fn human_bytes(bytes: u64) -> String {
+    let b = bytes as f64;
+    if bytes >= 1 << 30 {
+        format!("{} GiB", short(format!("{:.3e}", b / (1u64 << 30) as f64).parse().unwrap_or(0.0)))
+    } else {
+        format!("{} MiB", short(format!("{:.3e}", b / MIB as f64).parse().unwrap_or(0.0)))
+    }
+}
+
 /// Checks that `v` is finite and inside `(lo, hi)` (open) or `[lo, hi]` (closed).
 fn check(name: &str, v: f64, lo: f64, hi: f64, open_lo: bool) -> Result<f64> {
     let ok = v.is_finite() && (if open_lo { v > lo } else { v >= lo }) && v <= hi;
@@ -362,6 +425,7 @@ impl Scene {
             phase_field: if self.phase_field { PhaseMode::On } else { PhaseMode::Off },
             equilibration_steps: Some(self.equilibration_steps),
             threads: Some(self.threads),
+            memory_limit_mib: c.memory_limit_mib,
             precision: self.precision,
             ..SceneConfig::default()
         };
@@ -548,7 +612,8 @@ impl Scene {
         };
         let equilibration_steps = c.equilibration_steps.unwrap_or(if phase_field { 200 } else { 0 });
         let precision = c.precision;
-        Ok(Scene {
+        let limit = memory_limit(c.memory_limit_mib)?;
+        let scene = Scene {
             config,
             kind,
             grid,
@@ -566,7 +631,60 @@ impl Scene {
             equilibration_steps,
             threads,
             precision,
-        })
+        };
+        let need = scene.memory_estimate();
+        if need > limit.bytes {
+            return Err(Error::invalid(format!(
+                "the scene needs an estimated {} ({} MiB) of memory, above the limit of {} ({}); \
+                 shrink `domain` or `radius`, or raise `memory_limit_mib` (or {MEMORY_LIMIT_ENV})",
+                human_bytes(need),
+                need.div_ceil(MIB),
+                human_bytes(limit.bytes),
+                limit.source
+            )));
+        }
+        Ok(scene)
+    }
+
+    /// Bytes a simulation of this scene holds once it has stepped, as allocated by
+    /// [`crate::Simulation`]: the flow and its next field (2 × 4 components of the padded
+    /// `(nx+2)(ny+2)(nz+2)` nodes in the scene's `precision`); φ, its next field and its 10
+    /// moments (and μ(φ) when η ≠ 1) with the phase field; the sweep's rings (two slabs per
+    /// thread, each 5 planes of 6 strain components and 3 planes of 15 `g_i`); the wall node
+    /// list; and with a body the spread force density (3 f64 per real node), the mesh and
+    /// its reference, the particles' scratch and the node forces (8 per particle, twice).
+    /// Computed from the scene alone, before anything is allocated.
+    pub fn memory_estimate(&self) -> u64 {
+        let g = &self.grid;
+        let real = match self.precision {
+            Precision::F32 => 4u64,
+            Precision::F64 => 8,
+        };
+        let [px, py, pz] = g.np.map(|v| v as u64);
+        let (padded, plane) = (px * py * pz, px * py);
+        let (nodes, fluid_nodes) = (g.nodes() as u64, g.fluid_nodes() as u64);
+        let mut bytes = 2 * 4 * padded * real;
+        if self.phase_field {
+            let viscosity = u64::from(self.viscosity_ratio != 1.0);
+            bytes += (1 + 1 + 10 + viscosity) * padded * real;
+        }
+        let threads = self.threads.max(1) as u64;
+        let slabs = pz.div_ceil(pz.div_ceil(2 * threads).max(1));
+        bytes += slabs * (5 * 6 + 3 * 15) * plane * real;
+        bytes += 2 * 8 * pz + 24 * (nodes - fluid_nodes);
+        if let Some(b) = &self.body {
+            // Octahedron refined n times: 4·4ⁿ + 2 vertices, 8·4ⁿ triangles, 12·4ⁿ edges.
+            let quads = 4u64.pow(b.mesh_level.min(15));
+            let (v, t, e) = (4 * quads + 2, 8 * quads, 12 * quads);
+            // Per vertex: position, reference position, velocity, force (3 f64 each), vertex
+            // area, 8 node forces (48 bytes) in the body and again in the fluid's per-plane
+            // copy, 8 touched indices of the force density.
+            let per_vertex = 4 * 24 + 8 + 2 * 8 * 48 + 8 * 8;
+            // Per triangle: vertices, neighbours (3 u32 each), rest area; per edge: its two
+            // vertices (u32) and rest length.
+            bytes += 24 * nodes + per_vertex * v + (12 + 12 + 8) * t + (8 + 8) * e;
+        }
+        bytes
     }
 
     /// The body's moduli, size and place.

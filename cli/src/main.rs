@@ -79,7 +79,8 @@ enum Command {
         /// Override a scene key (as for `run`). Repeatable.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
-        /// Print the derived quantities (grid, drive, K1, steps per t*) instead.
+        /// Print the derived quantities (grid, drive, K1, steps per t*, the memory estimate
+        /// and limit in bytes) instead.
         #[arg(long)]
         derived: bool,
     },
@@ -168,7 +169,11 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
         Command::Scene { scene, set, derived } => {
             let s = Scene::resolve(load_config(scene.as_deref(), &set)?)?;
             let json = if derived {
-                serde_json::to_string_pretty(&s)
+                let mut v = serde_json::to_value(&s).expect("scene serialises");
+                let limit = capsule_lbm::config::memory_limit(s.config.memory_limit_mib)?;
+                v["memory_estimate_bytes"] = s.memory_estimate().into();
+                v["memory_limit_bytes"] = limit.bytes.into();
+                serde_json::to_string_pretty(&v)
             } else {
                 serde_json::to_string_pretty(&s.explicit_config())
             };

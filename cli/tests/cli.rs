@@ -83,3 +83,15 @@ fn an_empty_scene_file_is_refused_and_no_file_is_the_default() {
     let v: serde_json::Value = serde_json::from_str(&stdout(&cli(&["scene"]))).unwrap();
     assert_eq!((v["radius"].as_f64(), v["G"].as_f64()), (Some(6.0), Some(0.075)), "the embedded default");
 }
+
+#[test]
+fn scene_derived_prints_the_memory_estimate_and_limit() {
+    let f = scene_file("m.json", SCENE);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&cli(&["scene", &f, "--derived"]))).unwrap();
+    let scene = capsule_lbm::Scene::resolve(capsule_lbm::SceneConfig::from_json(Some(SCENE)).unwrap()).unwrap();
+    assert_eq!(v["memory_estimate_bytes"].as_u64(), Some(scene.memory_estimate()));
+    assert!(v["memory_limit_bytes"].as_u64().is_some_and(|l| l >= 1 << 20), "{v}");
+    let o = cli(&["scene", "--set", "domain=[1024,1024,1024]"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("the scene needs an estimated"), "{err}");
+}

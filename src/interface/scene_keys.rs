@@ -207,6 +207,14 @@ pub const SCENE_KEYS: &[SceneKey] = &[
     ),
     key("threads", Integer, None, "all cores", "1..256", "Worker threads (results do not depend on it)"),
     key(
+        "memory_limit_mib",
+        Integer,
+        Some("MiB"),
+        "$CAPSULE_LBM_MEMORY_LIMIT_MIB, else half of MemAvailable",
+        "1..1e9",
+        "Largest memory estimate a scene may have (`capsule-lbm scene --derived` prints it); larger scenes are refused before anything is allocated",
+    ),
+    key(
         "coupling_velocity",
         Choice(&["streamed", "paper"]),
         None,
@@ -315,6 +323,7 @@ mod tests {
             initial_velocity: Some([0.0; 3]),
             equilibration_steps: Some(0),
             threads: Some(1),
+            memory_limit_mib: Some(1024),
             coupling_velocity: Some(Default::default()),
             volume_correction: Some(true),
             precision: crate::config::Precision::F32,
