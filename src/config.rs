@@ -8,6 +8,7 @@ pub use crate::coupling::CouplingVelocity;
 use crate::error::{Error, Result, short};
 use crate::grid::{Boundary, Grid};
 use crate::limits::check_viscosity_accuracy;
+use crate::limits::{MAX_EQUILIBRATION_STEPS, MAX_STEPS_PER_TIME};
 pub use crate::limits::{MAX_VISCOSITY_ERROR, NU_MAX, k1_limit, k1_limit_formula, nu_max, speed_limit};
 pub use crate::real::Precision;
 use serde::{Deserialize, Serialize};
@@ -354,7 +355,7 @@ pub struct MemoryLimit {
 pub fn memory_limit(memory_limit_mib: Option<u64>) -> Result<MemoryLimit> {
     const MAX_MIB: f64 = 1e9;
     if let Some(m) = memory_limit_mib {
-        let m = check("memory_limit_mib", m as f64, 1.0, MAX_MIB, false)? as u64;
+        let m = check_count("memory_limit_mib", m, 1, MAX_MIB as u64)?;
         return Ok(MemoryLimit { bytes: m * MIB, source: "`memory_limit_mib`".into() });
     }
     if let Some(v) = std::env::var_os(MEMORY_LIMIT_ENV) {
@@ -398,6 +399,15 @@ fn check(name: &str, v: f64, lo: f64, hi: f64, open_lo: bool) -> Result<f64> {
     } else {
         let l = if open_lo { "(" } else { "[" };
         Err(Error::out_of_range(name, short(v), &format!("allowed {l}{}, {}]", short(lo), short(hi))))
+    }
+}
+
+/// Checks that the whole number `v` is inside `[lo, hi]`; the message prints it exactly.
+fn check_count(name: &str, v: u64, lo: u64, hi: u64) -> Result<u64> {
+    if (lo..=hi).contains(&v) {
+        Ok(v)
+    } else {
+        Err(Error::out_of_range(name, v, &format!("allowed [{}, {}]", short(lo as f64), short(hi as f64))))
     }
 }
 
@@ -504,7 +514,7 @@ impl Scene {
             },
         };
         for (a, &l) in length.iter().enumerate() {
-            check(&format!("domain[{a}]"), l as f64, 4.0, 4096.0, false)?;
+            check_count(&format!("domain[{a}]"), l as u64, 4, 4096)?;
         }
         let boundary = match kind {
             SceneKind::Shear => [Boundary::Periodic, Boundary::Periodic, Boundary::Wall],
@@ -607,10 +617,25 @@ impl Scene {
             _ => f64::NAN,
         };
         let threads = match c.threads {
-            Some(t) => check("threads", t as f64, 1.0, 256.0, false)? as usize,
+            Some(t) => check_count("threads", t as u64, 1, 256)? as usize,
             None => std::thread::available_parallelism().map_or(1, |n| n.get()),
         };
-        let equilibration_steps = c.equilibration_steps.unwrap_or(if phase_field { 200 } else { 0 });
+        let equilibration_steps = match c.equilibration_steps {
+            Some(n) => check_count("equilibration_steps", n, 0, MAX_EQUILIBRATION_STEPS)?,
+            None if phase_field => 200,
+            None => 0,
+        };
+        if steps_per_time.is_nan() || steps_per_time > MAX_STEPS_PER_TIME {
+            let keys = match kind {
+                SceneKind::Shear => "raise `Re` or `wall_velocity`",
+                _ => "raise `Re` or `pressure_drop`",
+            };
+            return Err(Error::invalid(format!(
+                "the drive implies {} lattice steps per unit of t* (allowed at most {}); {keys}, or raise `nu` at a fixed `Re`",
+                short(steps_per_time),
+                short(MAX_STEPS_PER_TIME)
+            )));
+        }
         let precision = c.precision;
         let limit = memory_limit(c.memory_limit_mib)?;
         let scene = Scene {
@@ -721,7 +746,7 @@ impl Scene {
         let c_area = check("C_A", c.c_area.unwrap_or(1.0), 0.0, 1e4, false)?;
         let c_v = check("C_V", c.c_v.unwrap_or(1.0), 0.0, 1e4, false)?;
         let mesh_level = match c.mesh_level {
-            Some(n) => check("mesh_level", n as f64, 1.0, 7.0, false)? as u32,
+            Some(n) => check_count("mesh_level", n.into(), 1, 7)? as u32,
             None => crate::membrane::mesh::default_level(radius),
         };
         let offset = check("offset_z", c.offset_z.unwrap_or(0.0), -1.0, 1.0, false)?;

@@ -19,6 +19,7 @@ use crate::config::{BodySpec, CouplingVelocity, Scene, SceneConfig, SceneKind, S
 use crate::coupling;
 use crate::error::{Error, ErrorKind, Result, short};
 use crate::fluid::{FluidParams, FluidState, NodeForce, StepReport, Values, with_fluid};
+use crate::limits::MAX_STEPS_PER_CALL;
 use crate::membrane::{Membrane, Mesh, Moduli, Shape, WatchLimits, measure};
 use crate::watchdog;
 use nalgebra::Vector3;
@@ -333,16 +334,20 @@ impl Simulation {
         p.body_force = [self.scene.pressure_drop * self.inputs.pressure_drop / lx, 0.0, 0.0];
     }
 
-    /// Advances the scene time by `dt` (t* units), running whole lattice steps.
+    /// Advances the scene time by `dt` (t* units), running whole lattice steps; refuses a
+    /// `dt` that implies more than [`MAX_STEPS_PER_CALL`] of them.
     pub fn advance(&mut self, dt: f64) -> Result<()> {
         if !dt.is_finite() || dt < 0.0 {
             return Err(Error::out_of_range("dt", short(dt), "finite and ≥ 0"));
         }
-        self.advance_to(self.obs.time + dt)
+        let t = self.obs.time + dt;
+        let target = self.target_steps("dt", dt, t)?;
+        self.run_to(t, target)
     }
 
     /// Advances the scene time to exactly `t` (t* units): runs the lattice steps up to
-    /// ⌊t · steps_per_time⌋ and carries the remainder, so repeated calls never drift.
+    /// ⌊t · steps_per_time⌋ and carries the remainder, so repeated calls never drift. Refuses
+    /// a `t` that implies more than [`MAX_STEPS_PER_CALL`] steps from now.
     pub fn advance_to(&mut self, t: f64) -> Result<()> {
         if !t.is_finite() || t < self.obs.time {
             return Err(Error::out_of_range(
@@ -351,17 +356,48 @@ impl Simulation {
                 &format!("finite and ≥ the current time {}", self.obs.time),
             ));
         }
+        let target = self.target_steps("t", t, t)?;
+        self.run_to(t, target)
+    }
+
+    /// The lattice step count at scene time `t`, the target of a call whose argument `name`
+    /// is `value`; an error when it is not finite or more than [`MAX_STEPS_PER_CALL`] ahead.
+    fn target_steps(&self, name: &str, value: f64, t: f64) -> Result<u64> {
+        let spt = self.scene.steps_per_time;
+        let target = (t * spt + 1e-9).floor();
+        let ahead = target - self.obs.steps as f64;
+        if !(target.is_finite() && ahead <= MAX_STEPS_PER_CALL as f64) {
+            return Err(Error::out_of_range(
+                name,
+                short(value),
+                &format!(
+                    "it implies {} lattice steps ({} per t*), at most {} per call",
+                    short(ahead),
+                    short(spt),
+                    short(MAX_STEPS_PER_CALL as f64)
+                ),
+            ));
+        }
+        Ok(target as u64)
+    }
+
+    /// Runs the lattice steps up to `target` and sets the time to `t`.
+    fn run_to(&mut self, t: f64, target: u64) -> Result<()> {
         self.refuse_if_faulted()?;
-        let target_steps = (t * self.scene.steps_per_time + 1e-9).floor() as u64;
-        while self.obs.steps < target_steps {
+        while self.obs.steps < target {
             self.lattice_step()?;
         }
         self.obs.time = t;
         self.notify(|r, s| r.advanced(s))
     }
 
-    /// Runs `n` lattice steps (scene time advances by `n / steps_per_time`).
+    /// Runs `n` lattice steps (scene time advances by `n / steps_per_time`), at most
+    /// [`MAX_STEPS_PER_CALL`].
     pub fn run_steps(&mut self, n: u64) -> Result<()> {
+        if n > MAX_STEPS_PER_CALL {
+            let range = format!("at most {} lattice steps per call", short(MAX_STEPS_PER_CALL as f64));
+            return Err(Error::out_of_range("n", n, &range));
+        }
         self.refuse_if_faulted()?;
         for _ in 0..n {
             self.lattice_step()?;

@@ -56,8 +56,11 @@ const CASES: &[(&str, &[&str])] = &[
     (r#"{"scene":"pipe","offset_z":1e300}"#, &["parameter `offset_z` = 1e300"]),
     (r#"{"scene":"periodic","initial_velocity":[1e300,0,0]}"#, &["parameter `initial_velocity[0]` = 1e300"]),
     (r#"{"threads":100000}"#, &["parameter `threads` = 100000"]),
-    (r#"{"mesh_level":4000000000}"#, &["parameter `mesh_level` = 4e9"]),
-    (r#"{"domain":[18446744073709551615,8,8]}"#, &["parameter `domain[0]` = 1.84467e19"]),
+    (r#"{"mesh_level":4000000000}"#, &["parameter `mesh_level` = 4000000000 is out of range: allowed [1, 7]"]),
+    (
+        r#"{"domain":[18446744073709551615,8,8]}"#,
+        &["parameter `domain[0]` = 18446744073709551615 is out of range: allowed [4, 4096]"],
+    ),
 ];
 
 #[test]

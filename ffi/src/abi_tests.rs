@@ -279,6 +279,16 @@ fn nan_and_out_of_range_inputs_are_invalid_and_change_nothing() {
         assert!(last_error(sim).contains("`dt`"), "{}", last_error(sim));
         assert_eq!(capsule_do_step(sim, -0.5), INVALID);
         assert!(last_error(sim).contains("-0.5"));
+        // A dt whose step count cannot finish returns at once instead of hanging.
+        assert_eq!(capsule_do_step(sim, 1e300), INVALID);
+        assert!(
+            last_error(sim).contains("`dt` = 1e300") && last_error(sim).contains("per call"),
+            "{}",
+            last_error(sim)
+        );
+        assert_eq!(capsule_do_step(sim, f64::MAX), INVALID);
+        assert_eq!(capsule_run_steps(sim, u64::MAX), INVALID);
+        assert!(last_error(sim).contains("`n`"), "{}", last_error(sim));
         let mut u = [7.0; 3];
         let bad = [1.0, f64::NAN, 1.0];
         assert_eq!(capsule_sample_velocity(sim, bad.as_ptr(), u.as_mut_ptr()), INVALID);

@@ -259,7 +259,8 @@ pub unsafe extern "C" fn capsule_set_pressure_drop(sim: *mut CapsuleSim, ratio: 
 /// new time and carries the remainder, so repeated calls never drift (`dt` smaller than one
 /// lattice step may run no step). Blocks until done, using the instance's worker threads.
 ///
-/// Statuses: `CAPSULE_STATUS_INVALID_ARGUMENT` (NaN, infinite or negative `dt`),
+/// Statuses: `CAPSULE_STATUS_INVALID_ARGUMENT` (NaN, infinite or negative `dt`, or a `dt`
+/// that implies more than 1e9 lattice steps: nothing runs),
 /// `CAPSULE_STATUS_UNSTABLE` (the run blew up now or earlier: the message gives the step,
 /// the place and the likely cause; the instance refuses further steps until freed),
 /// `CAPSULE_STATUS_IO` (an open trace could not be written; the simulation itself advanced).
@@ -277,7 +278,7 @@ pub unsafe extern "C" fn capsule_do_step(sim: *mut CapsuleSim, dt: f64) -> i32 {
 }
 
 /// Runs `n` lattice steps (t* advances by `n / steps_per_time`, see
-/// `capsule_get_steps_per_time`). Statuses as `capsule_do_step`.
+/// `capsule_get_steps_per_time`), at most 1e9 per call. Statuses as `capsule_do_step`.
 ///
 /// # Safety
 /// `sim` is NULL or a live instance used by this thread only.

@@ -87,7 +87,7 @@ pub const SCENE_KEYS: &[SceneKey] = &[
         Number,
         None,
         "shear 0.025; pipe 0.71",
-        "(0, 1e4]",
+        "(0, 1e4]; at most 1e7 lattice steps per t*",
         "Reynolds number: shear Gamma R^2/nu, pipe H u_mean/nu (instead of `wall_velocity` / `pressure_drop`)",
     ),
     key(
@@ -119,7 +119,7 @@ pub const SCENE_KEYS: &[SceneKey] = &[
         Number,
         Some("dx/dt"),
         "from `Re`",
-        "[0, 0.1 + 0.5 nu]",
+        "[0, 0.1 + 0.5 nu]; at most 1e7 lattice steps per t*",
         "Shear: wall speed u_w (instead of `Re`)",
     ),
     key(
@@ -127,7 +127,7 @@ pub const SCENE_KEYS: &[SceneKey] = &[
         Number,
         None,
         "from `Re`; periodic 0",
-        "[0, 1e3]",
+        "[0, 1e3]; pipe: at most 1e7 lattice steps per t*",
         "Pipe and periodic: pressure drop over Lx (instead of `Re`)",
     ),
     key(
@@ -202,7 +202,7 @@ pub const SCENE_KEYS: &[SceneKey] = &[
         Integer,
         None,
         "0 (200 with the phase field)",
-        ">= 0",
+        "0..1e7",
         "Lattice steps at rest before the drive starts",
     ),
     key("threads", Integer, None, "all cores", "1..256", "Worker threads (results do not depend on it)"),

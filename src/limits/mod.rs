@@ -9,6 +9,17 @@ use crate::coupling::CouplingVelocity;
 use crate::error::short;
 use crate::error::{Error, Result};
 
+/// Most `equilibration_steps` a scene may ask for (about a day of a large scene's steps).
+pub const MAX_EQUILIBRATION_STEPS: u64 = 10_000_000;
+
+/// Most lattice steps per unit of scene time a scene's drive may imply: the default shear
+/// scene takes 3600, so this is a drive about 3000 times weaker than any the docs use.
+pub const MAX_STEPS_PER_TIME: f64 = 1e7;
+
+/// Most lattice steps one call of [`crate::Simulation::advance`], `advance_to` or
+/// `run_steps` may run, so that a call on a wrong `dt` returns an error instead of hanging.
+pub const MAX_STEPS_PER_CALL: u64 = 1_000_000_000;
+
 /// Largest stable viscosity μ of the scheme in a periodic box, measured by
 /// `examples/probes/stability_probe.rs` (random noise: stable at 0.75, unstable at 0.775).
 pub const NU_MAX: f64 = 0.75;
