@@ -196,7 +196,7 @@ struct Snapshot {
 }
 
 impl Simulation {
-    /// A simulation of `json` (None or "" = the embedded default scene).
+    /// A simulation of `json` (None = the embedded default scene; see [`SceneConfig::from_json`]).
     pub fn from_json(json: Option<&str>) -> Result<Self> {
         Self::new(Scene::resolve(SceneConfig::from_json(json)?)?)
     }
