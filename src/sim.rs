@@ -174,14 +174,21 @@ impl Drop for Simulation {
     }
 }
 
-/// Version of the snapshot format written by [`Simulation::snapshot`] (3: fields tagged
-/// with their precision, f32 or f64).
-pub const SNAPSHOT_VERSION: u32 = 3;
+/// Version of the snapshot format written by [`Simulation::snapshot`] (its layout: see
+/// [`SNAPSHOT_MAGIC`]); `CHANGELOG.md` records what each version changed.
+pub const SNAPSHOT_VERSION: u32 = 4;
+
+/// The first bytes of a snapshot. Then, little-endian: the version (u32), the payload's
+/// length in bytes (u64) and its CRC-32 (IEEE, u32); then the payload, the state in
+/// postcard (the scene JSON, inputs, observables, fields, membrane and fault).
+pub const SNAPSHOT_MAGIC: [u8; 8] = *b"CAPSLBM\x01";
+
+/// Bytes of the header before the payload.
+const SNAPSHOT_HEADER: usize = 8 + 4 + 8 + 4;
 
 /// Everything needed to continue a run bit for bit.
 #[derive(Serialize, Deserialize)]
 struct Snapshot {
-    version: u32,
     /// The scene file as JSON (postcard is not self-describing, and the config skips its
     /// unset keys when serialised).
     config: String,
@@ -645,7 +652,6 @@ impl Simulation {
     pub fn snapshot(&self) -> Vec<u8> {
         let (flow, phi) = self.fluid.values();
         let s = Snapshot {
-            version: SNAPSHOT_VERSION,
             config: serde_json::to_string(&self.scene.config).expect("config serialises"),
             inputs: self.inputs,
             obs: self.obs,
@@ -655,28 +661,29 @@ impl Simulation {
             node_forces: self.body.as_ref().map(|b| b.node_forces.iter().map(|n| (n.node, n.force)).collect()),
             fault: self.fault.as_ref().map(|e| e.message().to_string()),
         };
-        postcard::to_allocvec(&s).expect("snapshot serialises")
+        let payload = postcard::to_allocvec(&s).expect("snapshot serialises");
+        let mut out = Vec::with_capacity(SNAPSHOT_HEADER + payload.len());
+        out.extend_from_slice(&SNAPSHOT_MAGIC);
+        out.extend_from_slice(&SNAPSHOT_VERSION.to_le_bytes());
+        out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+        out.extend_from_slice(&crc32fast::hash(&payload).to_le_bytes());
+        out.extend_from_slice(&payload);
+        out
     }
 
     /// Rebuilds a simulation from [`Simulation::snapshot`] bytes.
     pub fn restore(bytes: &[u8]) -> Result<Self> {
-        let s: Snapshot = postcard::from_bytes(bytes)
-            .map_err(|e| Error::invalid(format!("state bytes are not a capsule-lbm snapshot: {e}")))?;
-        if s.version != SNAPSHOT_VERSION {
-            return Err(Error::invalid(format!(
-                "snapshot version {} is not supported (this build reads {SNAPSHOT_VERSION})",
-                s.version
-            )));
-        }
+        let s = decode_snapshot(bytes)?;
         let mut sim = Self::build(Scene::resolve(SceneConfig::from_json(Some(&s.config))?)?)?;
         sim.load(s)?;
         Ok(sim)
     }
 
     /// Overwrites this simulation's state with `bytes` from a simulation of the same scene.
+    /// The bytes are checked (header, version, checksum) and decoded in full before anything
+    /// is replaced: on an error the simulation is exactly as it was.
     pub fn restore_into(&mut self, bytes: &[u8]) -> Result<()> {
-        let s: Snapshot = postcard::from_bytes(bytes)
-            .map_err(|e| Error::invalid(format!("state bytes are not a capsule-lbm snapshot: {e}")))?;
+        let s = decode_snapshot(bytes)?;
         let mut theirs = SceneConfig::from_json(Some(&s.config))?;
         theirs.threads = self.scene.config.threads; // results do not depend on the thread count
         if theirs != self.scene.config {
@@ -697,11 +704,19 @@ impl Simulation {
                 ours.name()
             )));
         }
+        let n = self.fluid.grid().n;
         let body_fits = match (&self.body, &s.positions, &s.node_forces) {
-            (Some(b), Some(pos), Some(_)) => pos.len() == b.membrane.mesh.positions.len(),
+            (Some(b), Some(pos), Some(nf)) => {
+                pos.len() == b.membrane.mesh.positions.len()
+                    && nf.iter().all(|(node, _)| (0..3).all(|a| node[a] < n[a]))
+            }
             (None, None, None) => true,
             _ => false,
         };
+        if !(s.inputs.wall_velocity.is_finite() && s.inputs.pressure_drop.is_finite()) {
+            return Err(Error::invalid("snapshot inputs are not finite"));
+        }
+        // The last fallible step: it changes nothing when it fails.
         if !body_fits || !self.fluid.load_values(s.flow, s.phi) {
             return Err(bad());
         }
@@ -716,6 +731,49 @@ impl Simulation {
         self.fault = s.fault.map(|m| Error::new(ErrorKind::Unstable, m));
         Ok(())
     }
+}
+
+/// The payload of [`Simulation::snapshot`] bytes, after checking the magic, the version,
+/// the length and the CRC-32, decoded in full.
+fn decode_snapshot(bytes: &[u8]) -> Result<Snapshot> {
+    let not_ours = || Error::invalid("state bytes are not a capsule-lbm snapshot");
+    if bytes.len() < SNAPSHOT_HEADER || bytes[..8] != SNAPSHOT_MAGIC {
+        // Versions up to 3 were bare postcard, starting with their version number.
+        if let Some(&v @ 1..=3) = bytes.first() {
+            return Err(Error::invalid(format!(
+                "snapshot version {v} is not supported (this build reads {SNAPSHOT_VERSION})"
+            )));
+        }
+        return Err(not_ours());
+    }
+    let word = |at: usize, n: usize| bytes[at..at + n].iter().rev().fold(0u64, |w, &b| w << 8 | u64::from(b));
+    let version = word(8, 4);
+    if version != u64::from(SNAPSHOT_VERSION) {
+        return Err(Error::invalid(format!(
+            "snapshot version {version} is not supported (this build reads {SNAPSHOT_VERSION})"
+        )));
+    }
+    let (len, crc) = (word(12, 8), word(20, 4) as u32);
+    let payload = &bytes[SNAPSHOT_HEADER..];
+    if payload.len() as u64 != len {
+        return Err(Error::invalid(format!(
+            "snapshot is {} bytes long but its header says {}: truncated or extended",
+            bytes.len(),
+            SNAPSHOT_HEADER as u64 + len.min(u64::MAX - SNAPSHOT_HEADER as u64)
+        )));
+    }
+    let actual = crc32fast::hash(payload);
+    if actual != crc {
+        return Err(Error::invalid(format!(
+            "snapshot checksum mismatch (CRC-32 {actual:08x}, header {crc:08x}): the state is corrupted"
+        )));
+    }
+    let (s, rest): (Snapshot, _) =
+        postcard::take_from_bytes(payload).map_err(|e| Error::invalid(format!("snapshot payload: {e}")))?;
+    if !rest.is_empty() {
+        return Err(not_ours());
+    }
+    Ok(s)
 }
 
 impl Body {

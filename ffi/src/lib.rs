@@ -574,10 +574,10 @@ pub unsafe extern "C" fn capsule_state_save(
 
 /// Replaces the instance's state with `len` bytes from `capsule_state_save` of an instance of
 /// the same scene. The inputs, time and observables are those of the saved state.
-/// Statuses: `CAPSULE_STATUS_INVALID_ARGUMENT` (not a state, another version, another
-/// scene; the instance is unchanged), `CAPSULE_STATUS_WRONG_STATE` (the instance has blown
-/// up: load the state into a fresh instance instead). Loading a state saved after a blow-up
-/// makes this instance blown up too.
+/// Statuses: `CAPSULE_STATUS_INVALID_ARGUMENT` (not a state, another version, a checksum
+/// mismatch, another scene; the instance is unchanged), `CAPSULE_STATUS_WRONG_STATE` (the
+/// instance has blown up: load the state into a fresh instance instead). Loading a state
+/// saved after a blow-up makes this instance blown up too.
 ///
 /// # Safety
 /// `sim` is NULL or a live instance used by this thread only; `buf` is NULL or points to
