@@ -111,3 +111,19 @@ fn no_text_is_the_default_scene_and_an_empty_object_too() {
     assert_eq!(empty_object.config, SceneConfig::default());
     assert_eq!(SceneConfig::from_json(Some(" {\"radius\": 6}\n")).unwrap().radius, Some(6.0));
 }
+
+#[test]
+fn input_messages_print_numbers_short_and_no_infinite_bound() {
+    let shear = r#"{"scene":"shear","shape":"none","domain":[8,4,16],"wall_velocity":0.01,"nu":0.1,"threads":1}"#;
+    let mut s = capsule_lbm::Simulation::from_json(Some(shear)).unwrap();
+    let e = s.set_wall_velocity(1e300).unwrap_err();
+    assert_eq!(e.message(), "parameter `wall_velocity` = 1e300 is out of range: finite, |ratio| ≤ 15 (|u_w| ≤ 0.15)");
+    let e = s.set_pressure_drop(-1e300).unwrap_err();
+    assert_eq!(e.message(), "parameter `pressure_drop` = -1e300 is out of range: finite, |ratio| ≤ 1000000");
+    let e = s.advance(-1e-300).unwrap_err();
+    assert_eq!(e.message(), "parameter `dt` = -1e-300 is out of range: finite and ≥ 0");
+    let pipe = r#"{"scene":"pipe","shape":"none","domain":[8,8,8],"threads":1}"#;
+    let mut p = capsule_lbm::Simulation::from_json(Some(pipe)).unwrap();
+    let e = p.set_wall_velocity(f64::NAN).unwrap_err();
+    assert_eq!(e.message(), "parameter `wall_velocity` = NaN is out of range: finite");
+}

@@ -1,5 +1,6 @@
 //! `capsule-lbm`: command-line front end. `main` is parse → run → exit code.
 
+use capsule_lbm::error::short;
 use capsule_lbm::interface::OUTPUTS;
 use capsule_lbm::{Error, Scene, SceneConfig, Simulation, trace};
 use clap::{Parser, Subcommand};
@@ -252,14 +253,22 @@ fn csv_row(o: &capsule_lbm::Observables) -> String {
 /// 0.30000000000000004 (the time column prints what was asked for).
 fn output_times(time: f64, interval: f64) -> Result<Vec<f64>, Error> {
     if !(interval > 0.0 && interval.is_finite()) {
-        return Err(Error::out_of_range("--interval", interval, "finite and > 0"));
+        return Err(Error::out_of_range("--interval", short(interval), "finite and > 0"));
     }
     if !(time.is_finite() && time >= interval) {
-        return Err(Error::out_of_range("--time", time, &format!("finite and ≥ --interval = {interval}")));
+        return Err(Error::out_of_range(
+            "--time",
+            short(time),
+            &format!("finite and ≥ --interval = {}", short(interval)),
+        ));
     }
     let n = (time / interval * (1.0 - 1e-12)).ceil() as u64;
     if n > 10_000_000 {
-        return Err(Error::out_of_range("--interval", interval, &format!("≥ --time / 1e7 = {:e}", time / 1e7)));
+        return Err(Error::out_of_range(
+            "--interval",
+            short(interval),
+            &format!("≥ --time / 1e7 = {}", short(time / 1e7)),
+        ));
     }
     let decimal = |x: f64| format!("{x:.14e}").parse::<f64>().unwrap_or(x);
     Ok((1..=n).map(|k| if k == n { time } else { decimal(k as f64 * interval) }).collect())

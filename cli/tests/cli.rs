@@ -41,6 +41,27 @@ fn csv_has_the_table_columns_and_ends_at_the_requested_time() {
 }
 
 #[test]
+fn numbers_in_flag_errors_print_short() {
+    for (args, want) in [
+        (
+            ["--time=1e300", "--interval=1e-300"],
+            "parameter `--interval` = 1e-300 is out of range: ≥ --time / 1e7 = 1e293",
+        ),
+        (
+            ["--time=1e-300", "--interval=0.1"],
+            "parameter `--time` = 1e-300 is out of range: finite and ≥ --interval = 0.1",
+        ),
+    ] {
+        let o = cli(&["run", args[0], args[1], "--quiet"]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && err.contains(want), "{args:?}: {err}");
+    }
+    let o = cli(&["run", "--time=1e300", "--interval=1e299", "--quiet"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("parameter `t` = 1e299") && err.contains("per call"), "{err}");
+}
+
+#[test]
 fn bad_times_are_errors_naming_the_flag() {
     for (time, interval) in [("0.05", "0.1"), ("nan", "0.1"), ("-1", "0.1"), ("inf", "0.1"), ("1", "0")] {
         let o = cli(&["run", &format!("--time={time}"), &format!("--interval={interval}"), "--quiet"]);
