@@ -161,7 +161,7 @@ pub const MAX_MESSAGE_BYTES: usize = 256;
 
 impl SceneConfig {
     /// Parses a scene from JSON text; `None` gives the embedded default. The text must be one
-    /// JSON object (`{}` is the default scene): empty text, arrays and other values are
+    /// JSON object (`{}` takes every key's default): empty text, arrays and other values are
     /// refused. An error names the key with its JSON path (`domain[1]`) and fits in
     /// [`MAX_MESSAGE_BYTES`].
     pub fn from_json(json: Option<&str>) -> Result<Self> {
@@ -178,7 +178,7 @@ impl SceneConfig {
         };
         if let Some(what) = what {
             return Err(Error::invalid(format!(
-                "scene JSON: a scene is a JSON object such as {{\"radius\": 6}} ({{}} is the default scene), not {what}"
+                "scene JSON: a scene is a JSON object such as {{\"radius\": 6}} (`{{}}` takes every default), not {what}"
             )));
         }
         let mut de = serde_json::Deserializer::from_str(text);

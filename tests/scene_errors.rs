@@ -102,7 +102,7 @@ fn every_message_fits_in_256_bytes() {
 }
 
 #[test]
-fn no_text_is_the_default_scene_and_an_empty_object_too() {
+fn no_text_is_the_embedded_default_and_an_empty_object_takes_every_default() {
     let default = Scene::resolve(SceneConfig::from_json(None).unwrap()).unwrap();
     let empty_object = Scene::resolve(SceneConfig::from_json(Some("{}")).unwrap()).unwrap();
     let embedded =

@@ -230,7 +230,7 @@ fn load_config(path: Option<&std::path::Path>, set: &[String]) -> Result<SceneCo
                 .map_err(|e| Error::new(capsule_lbm::ErrorKind::Io, format!("{}: {e}", p.display())))?;
             if text.trim().is_empty() {
                 return Err(Error::invalid(format!(
-                    "{}: the scene file is empty; a scene is a JSON object ({{}} is the default scene)",
+                    "{}: the scene file is empty; a scene is a JSON object (`{{}}` takes every default; no file is the embedded default scene)",
                     p.display()
                 )));
             }

@@ -66,8 +66,11 @@ pub fn scenes_md() -> String {
         "# Scene keys, inputs and outputs\n\n\
          Generated from `src/interface/` by `capsule-lbm docs`; `tests/generated.rs` fails when this \
          file is stale. Do not edit by hand.\n\n\
-         A scene is a JSON object; every key is optional and unknown keys are refused with their \
-         name. `capsule-lbm scene FILE` prints the scene with every key made explicit, in a form \
+         A scene is a JSON object; every key is optional (`{{}}` takes every default) and unknown \
+         keys are refused with their name; empty text, arrays and other JSON values are refused. \
+         An error names the key with its JSON path (`domain[1]`) and fits in 256 bytes. A scene \
+         whose memory estimate (`capsule-lbm scene FILE --derived`) is above `memory_limit_mib` is \
+         refused before anything is allocated. `capsule-lbm scene FILE` prints the scene with every key made explicit, in a form \
          that loads again and runs the same; `capsule-lbm run --set KEY=VALUE` overrides a key.\n\n\
          ## Scene keys\n\n{}\n\
          ## Runtime inputs\n\n\
