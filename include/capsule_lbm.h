@@ -215,7 +215,8 @@ int32_t capsule_set_pressure_drop(CapsuleSim *sim, double ratio);
  new time and carries the remainder, so repeated calls never drift (`dt` smaller than one
  lattice step may run no step). Blocks until done, using the instance's worker threads.
 
- Statuses: `CAPSULE_STATUS_INVALID_ARGUMENT` (NaN, infinite or negative `dt`),
+ Statuses: `CAPSULE_STATUS_INVALID_ARGUMENT` (NaN, infinite or negative `dt`, or a `dt`
+ that implies more than 1e9 lattice steps: nothing runs),
  `CAPSULE_STATUS_UNSTABLE` (the run blew up now or earlier: the message gives the step,
  the place and the likely cause; the instance refuses further steps until freed),
  `CAPSULE_STATUS_IO` (an open trace could not be written; the simulation itself advanced).
@@ -227,7 +228,7 @@ int32_t capsule_do_step(CapsuleSim *sim, double dt);
 
 /*
  Runs `n` lattice steps (t* advances by `n / steps_per_time`, see
- `capsule_get_steps_per_time`). Statuses as `capsule_do_step`.
+ `capsule_get_steps_per_time`), at most 1e9 per call. Statuses as `capsule_do_step`.
 
  # Safety
  `sim` is NULL or a live instance used by this thread only.
@@ -414,10 +415,10 @@ int32_t capsule_state_save(const CapsuleSim *sim, uint8_t *buf, size_t len, size
 /*
  Replaces the instance's state with `len` bytes from `capsule_state_save` of an instance of
  the same scene. The inputs, time and observables are those of the saved state.
- Statuses: `CAPSULE_STATUS_INVALID_ARGUMENT` (not a state, another version, another
- scene; the instance is unchanged), `CAPSULE_STATUS_WRONG_STATE` (the instance has blown
- up: load the state into a fresh instance instead). Loading a state saved after a blow-up
- makes this instance blown up too.
+ Statuses: `CAPSULE_STATUS_INVALID_ARGUMENT` (not a state, another version, a checksum
+ mismatch, another scene; the instance is unchanged), `CAPSULE_STATUS_WRONG_STATE` (the
+ instance has blown up: load the state into a fresh instance instead). Loading a state
+ saved after a blow-up makes this instance blown up too.
 
  # Safety
  `sim` is NULL or a live instance used by this thread only; `buf` is NULL or points to

@@ -8,6 +8,7 @@ pub use crate::coupling::CouplingVelocity;
 use crate::error::{Error, Result, short};
 use crate::grid::{Boundary, Grid};
 use crate::limits::check_viscosity_accuracy;
+use crate::limits::{MAX_EQUILIBRATION_STEPS, MAX_STEPS_PER_TIME};
 pub use crate::limits::{MAX_VISCOSITY_ERROR, NU_MAX, k1_limit, k1_limit_formula, nu_max, speed_limit};
 pub use crate::real::Precision;
 use serde::{Deserialize, Serialize};
@@ -133,6 +134,8 @@ pub struct SceneConfig {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub threads: Option<usize>,
     #[serde(skip_serializing_if = "Option::is_none")]
+    pub memory_limit_mib: Option<u64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub coupling_velocity: Option<CouplingVelocity>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub volume_correction: Option<bool>,
@@ -152,15 +155,112 @@ pub const EMBEDDED_DEFAULT: &str = r#"{
   "nu": 0.1
 }"#;
 
+/// Longest message of a scene error, in bytes (the C ABI's smallest documented buffer is
+/// twice this).
+pub const MAX_MESSAGE_BYTES: usize = 256;
+
 impl SceneConfig {
-    /// Parses a scene from JSON; `None` or an empty string gives the embedded default.
+    /// Parses a scene from JSON text; `None` gives the embedded default. The text must be one
+    /// JSON object (`{}` takes every key's default): empty text, arrays and other values are
+    /// refused. An error names the key with its JSON path (`domain[1]`) and fits in
+    /// [`MAX_MESSAGE_BYTES`].
     pub fn from_json(json: Option<&str>) -> Result<Self> {
-        let text = match json.map(str::trim) {
-            None | Some("") => EMBEDDED_DEFAULT,
-            Some(t) => t,
+        let text = json.unwrap_or(EMBEDDED_DEFAULT);
+        let what = match text.trim_start().chars().next() {
+            Some('{') => None,
+            None => Some("empty text"),
+            Some('[') => Some("an array"),
+            Some('"') => Some("a string"),
+            Some('t' | 'f') => Some("a boolean"),
+            Some('n') => Some("null"),
+            Some(c) if c == '-' || c.is_ascii_digit() => Some("a number"),
+            Some(_) => Some("text that is not JSON"),
         };
-        serde_json::from_str(text).map_err(|e| Error::invalid(format!("scene JSON: {e}")))
+        if let Some(what) = what {
+            return Err(Error::invalid(format!(
+                "scene JSON: a scene is a JSON object such as {{\"radius\": 6}} (`{{}}` takes every default), not {what}"
+            )));
+        }
+        let mut de = serde_json::Deserializer::from_str(text);
+        let config = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+            let path = e.path().to_string();
+            scene_json_error((path != "." && path != "?").then_some(&path), &e.into_inner())
+        })?;
+        de.end().map_err(|e| scene_json_error(None, &e))?;
+        Ok(config)
     }
+}
+
+/// The message of a JSON error at key `path` of a scene: serde's type names in the words of
+/// `docs/scenes.md`, a nearby key instead of the list of every key, quoted user text clipped,
+/// at most [`MAX_MESSAGE_BYTES`].
+fn scene_json_error(mut path: Option<&str>, e: &serde_json::Error) -> Error {
+    let mut m = e.to_string();
+    for (serde, ours) in [
+        ("expected f64", "expected a number"),
+        ("expected u64", "expected a whole number >= 0"),
+        ("expected u32", "expected a whole number >= 0"),
+        ("expected usize", "expected a whole number >= 0"),
+    ] {
+        m = m.replace(serde, ours);
+    }
+    if path.is_some() && m.starts_with("trailing characters") {
+        // The only arrays of a scene have three elements; serde_json stops after the third.
+        m = m.replacen("trailing characters", "too many elements, expected an array of length 3", 1);
+    }
+    if let Some(rest) = m.strip_prefix("unknown field `")
+        && let Some((name, tail)) = rest.split_once('`')
+    {
+        let at = tail.find(" at line ").map_or("", |i| &tail[i..]);
+        let hint = crate::interface::nearest_scene_key(name).map_or(String::new(), |k| format!("did you mean `{k}`? "));
+        m = format!("unknown field `{name}` ({hint}every key: docs/scenes.md){at}");
+        path = None; // the path ends in the unknown key itself
+    }
+    let m = match path {
+        Some(p) => format!("scene JSON, key `{}`: {m}", clip(p, 48)),
+        None => format!("scene JSON: {m}"),
+    };
+    Error::invalid(fit_message(&clip_quoted(&m, 48)))
+}
+
+/// `s` cut to `n` characters, with "…" when cut.
+fn clip(s: &str, n: usize) -> String {
+    match s.char_indices().nth(n) {
+        Some((i, _)) => format!("{}…", &s[..i]),
+        None => s.to_string(),
+    }
+}
+
+/// `m` with every run of text between quotes (`` ` `` or `"`) cut to `n` characters.
+fn clip_quoted(m: &str, n: usize) -> String {
+    let mut out = String::with_capacity(m.len().min(4 * MAX_MESSAGE_BYTES));
+    let (mut inside, mut run) = (false, 0);
+    for c in m.chars() {
+        if c == '`' || c == '"' {
+            inside = !inside;
+            run = 0;
+            out.push(c);
+        } else if !inside || run < n {
+            run += 1;
+            out.push(c);
+        } else if run == n {
+            run += 1;
+            out.push('…');
+        }
+    }
+    out
+}
+
+/// `m` cut at a character boundary to [`MAX_MESSAGE_BYTES`], ending in "…" when cut.
+pub(crate) fn fit_message(m: &str) -> String {
+    if m.len() <= MAX_MESSAGE_BYTES {
+        return m.to_string();
+    }
+    let mut end = MAX_MESSAGE_BYTES - '…'.len_utf8();
+    while !m.is_char_boundary(end) {
+        end -= 1;
+    }
+    format!("{}…", &m[..end])
 }
 
 /// The body of a resolved scene.
@@ -230,6 +330,67 @@ pub struct Scene {
     pub precision: Precision,
 }
 
+/// Environment variable with the memory limit in MiB, used when a scene has no
+/// `memory_limit_mib`.
+pub const MEMORY_LIMIT_ENV: &str = "CAPSULE_LBM_MEMORY_LIMIT_MIB";
+
+/// Memory limit when `/proc/meminfo` cannot be read: 8 GiB.
+pub const FALLBACK_MEMORY_LIMIT: u64 = 8 << 30;
+
+const MIB: u64 = 1 << 20;
+
+/// The most memory a scene may need ([`Scene::memory_estimate`]) and where that number comes
+/// from, for messages.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct MemoryLimit {
+    /// Bytes.
+    pub bytes: u64,
+    /// `memory_limit_mib`, the environment variable, or half of `MemAvailable`.
+    pub source: String,
+}
+
+/// The memory limit of a scene: its key `memory_limit_mib` if given, else the environment
+/// variable [`MEMORY_LIMIT_ENV`] (MiB), else half of `MemAvailable` in `/proc/meminfo`, else
+/// [`FALLBACK_MEMORY_LIMIT`].
+pub fn memory_limit(memory_limit_mib: Option<u64>) -> Result<MemoryLimit> {
+    const MAX_MIB: f64 = 1e9;
+    if let Some(m) = memory_limit_mib {
+        let m = check_count("memory_limit_mib", m, 1, MAX_MIB as u64)?;
+        return Ok(MemoryLimit { bytes: m * MIB, source: "`memory_limit_mib`".into() });
+    }
+    if let Some(v) = std::env::var_os(MEMORY_LIMIT_ENV) {
+        let text = v.to_string_lossy();
+        return match text.trim().parse::<u64>() {
+            Ok(m) if (1..=MAX_MIB as u64).contains(&m) => {
+                Ok(MemoryLimit { bytes: m * MIB, source: format!("{MEMORY_LIMIT_ENV} = {m}") })
+            }
+            _ => Err(Error::invalid(fit_message(&format!(
+                "environment variable {MEMORY_LIMIT_ENV} = {:?} is not a whole number of MiB in [1, 1e9]",
+                text.chars().take(32).collect::<String>()
+            )))),
+        };
+    }
+    let available = std::fs::read_to_string("/proc/meminfo").ok().and_then(|m| {
+        let line = m.lines().find(|l| l.starts_with("MemAvailable:"))?;
+        let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+        Some(kib * 1024)
+    });
+    Ok(match available {
+        Some(b) => MemoryLimit { bytes: b / 2, source: format!("half of MemAvailable, {}", human_bytes(b)) },
+        None => MemoryLimit { bytes: FALLBACK_MEMORY_LIMIT, source: "/proc/meminfo unreadable: 8 GiB".into() },
+    })
+}
+
+/// `bytes` in MiB or GiB to four significant digits.
+fn human_bytes(bytes: u64) -> String {
+    let b = bytes as f64;
+    if bytes >= 1 << 30 {
+        format!("{} GiB", short(format!("{:.3e}", b / (1u64 << 30) as f64).parse().unwrap_or(0.0)))
+    } else {
+        format!("{} MiB", short(format!("{:.3e}", b / MIB as f64).parse().unwrap_or(0.0)))
+    }
+}
+
 /// Checks that `v` is finite and inside `(lo, hi)` (open) or `[lo, hi]` (closed).
 fn check(name: &str, v: f64, lo: f64, hi: f64, open_lo: bool) -> Result<f64> {
     let ok = v.is_finite() && (if open_lo { v > lo } else { v >= lo }) && v <= hi;
@@ -237,7 +398,16 @@ fn check(name: &str, v: f64, lo: f64, hi: f64, open_lo: bool) -> Result<f64> {
         Ok(v)
     } else {
         let l = if open_lo { "(" } else { "[" };
-        Err(Error::out_of_range(name, v, &format!("allowed {l}{}, {}]", short(lo), short(hi))))
+        Err(Error::out_of_range(name, short(v), &format!("allowed {l}{}, {}]", short(lo), short(hi))))
+    }
+}
+
+/// Checks that the whole number `v` is inside `[lo, hi]`; the message prints it exactly.
+fn check_count(name: &str, v: u64, lo: u64, hi: u64) -> Result<u64> {
+    if (lo..=hi).contains(&v) {
+        Ok(v)
+    } else {
+        Err(Error::out_of_range(name, v, &format!("allowed [{}, {}]", short(lo as f64), short(hi as f64))))
     }
 }
 
@@ -265,6 +435,7 @@ impl Scene {
             phase_field: if self.phase_field { PhaseMode::On } else { PhaseMode::Off },
             equilibration_steps: Some(self.equilibration_steps),
             threads: Some(self.threads),
+            memory_limit_mib: c.memory_limit_mib,
             precision: self.precision,
             ..SceneConfig::default()
         };
@@ -322,7 +493,8 @@ impl Scene {
         let phase_field = match (c.phase_field, eta == 1.0) {
             (PhaseMode::Off, false) => {
                 return Err(Error::invalid(format!(
-                    "`phase_field` = \"off\" with `viscosity_ratio` = {eta}: φ sets μ when η ≠ 1; use \"auto\" or \"on\""
+                    "`phase_field` = \"off\" with `viscosity_ratio` = {}: φ sets μ when η ≠ 1; use \"auto\" or \"on\"",
+                    short(eta)
                 )));
             }
             (PhaseMode::Off, true) => false,
@@ -342,7 +514,7 @@ impl Scene {
             },
         };
         for (a, &l) in length.iter().enumerate() {
-            check(&format!("domain[{a}]"), l as f64, 4.0, 4096.0, false)?;
+            check_count(&format!("domain[{a}]"), l as u64, 4, 4096)?;
         }
         let boundary = match kind {
             SceneKind::Shear => [Boundary::Periodic, Boundary::Periodic, Boundary::Wall],
@@ -405,16 +577,28 @@ impl Scene {
                 time_length = 1.0;
             }
         }
+        let initial_velocity = match (kind, c.initial_velocity) {
+            (SceneKind::Periodic, Some(u)) => {
+                for (a, &v) in u.iter().enumerate() {
+                    check(&format!("initial_velocity[{a}]"), v, -1.0, 1.0, false)?;
+                }
+                u
+            }
+            (_, Some(_)) => return Err(Error::invalid("`initial_velocity` applies to the periodic scene only")),
+            (_, None) => [0.0; 3],
+        };
         let peak = match kind {
             SceneKind::Shear => wall_velocity,
             SceneKind::Pipe => DUCT_PEAK_TO_MEAN * drive_scale,
-            SceneKind::Periodic => c.initial_velocity.map_or(0.0, |u| u.iter().map(|v| v * v).sum::<f64>().sqrt()),
+            SceneKind::Periodic => initial_velocity.iter().map(|v| v * v).sum::<f64>().sqrt(),
         };
         if peak > speed_limit(nu) {
             return Err(Error::invalid(format!(
-                "predicted peak speed |u| = {peak:.4} exceeds the stable limit {:.4} = 0.1 + 0.5·nu at nu = {nu}; \
+                "predicted peak speed |u| = {} exceeds the stable limit {} = 0.1 + 0.5·nu at nu = {}; \
                  lower `Re` (or the drive) or raise `nu`",
-                speed_limit(nu)
+                short(peak),
+                short(speed_limit(nu)),
+                short(nu)
             )));
         }
         if kind != SceneKind::Periodic && drive_scale <= 0.0 {
@@ -426,17 +610,6 @@ impl Scene {
         wall_velocity = if kind == SceneKind::Shear { wall_velocity } else { 0.0 };
         pressure_drop = if kind == SceneKind::Shear { 0.0 } else { pressure_drop };
 
-        let initial_velocity = match (kind, c.initial_velocity) {
-            (SceneKind::Periodic, Some(u)) => {
-                for (a, &v) in u.iter().enumerate() {
-                    check(&format!("initial_velocity[{a}]"), v, -1.0, 1.0, false)?;
-                }
-                u
-            }
-            (_, Some(_)) => return Err(Error::invalid("`initial_velocity` applies to the periodic scene only")),
-            (_, None) => [0.0; 3],
-        };
-
         let body = Self::resolve_body(c, kind, shape, radius, &grid, nu, drive_scale)?;
         let g = match (&body, kind) {
             (Some(b), SceneKind::Shear) => nu * drive_scale * b.radius / b.k1,
@@ -444,12 +617,28 @@ impl Scene {
             _ => f64::NAN,
         };
         let threads = match c.threads {
-            Some(t) => check("threads", t as f64, 1.0, 256.0, false)? as usize,
+            Some(t) => check_count("threads", t as u64, 1, 256)? as usize,
             None => std::thread::available_parallelism().map_or(1, |n| n.get()),
         };
-        let equilibration_steps = c.equilibration_steps.unwrap_or(if phase_field { 200 } else { 0 });
+        let equilibration_steps = match c.equilibration_steps {
+            Some(n) => check_count("equilibration_steps", n, 0, MAX_EQUILIBRATION_STEPS)?,
+            None if phase_field => 200,
+            None => 0,
+        };
+        if steps_per_time.is_nan() || steps_per_time > MAX_STEPS_PER_TIME {
+            let keys = match kind {
+                SceneKind::Shear => "raise `Re` or `wall_velocity`",
+                _ => "raise `Re` or `pressure_drop`",
+            };
+            return Err(Error::invalid(format!(
+                "the drive implies {} lattice steps per unit of t* (allowed at most {}); {keys}, or raise `nu` at a fixed `Re`",
+                short(steps_per_time),
+                short(MAX_STEPS_PER_TIME)
+            )));
+        }
         let precision = c.precision;
-        Ok(Scene {
+        let limit = memory_limit(c.memory_limit_mib)?;
+        let scene = Scene {
             config,
             kind,
             grid,
@@ -467,7 +656,60 @@ impl Scene {
             equilibration_steps,
             threads,
             precision,
-        })
+        };
+        let need = scene.memory_estimate();
+        if need > limit.bytes {
+            return Err(Error::invalid(format!(
+                "the scene needs an estimated {} ({} MiB) of memory, above the limit of {} ({}); \
+                 shrink `domain` or `radius`, or raise `memory_limit_mib` (or {MEMORY_LIMIT_ENV})",
+                human_bytes(need),
+                need.div_ceil(MIB),
+                human_bytes(limit.bytes),
+                limit.source
+            )));
+        }
+        Ok(scene)
+    }
+
+    /// Bytes a simulation of this scene holds once it has stepped, as allocated by
+    /// [`crate::Simulation`]: the flow and its next field (2 × 4 components of the padded
+    /// `(nx+2)(ny+2)(nz+2)` nodes in the scene's `precision`); φ, its next field and its 10
+    /// moments (and μ(φ) when η ≠ 1) with the phase field; the sweep's rings (two slabs per
+    /// thread, each 5 planes of 6 strain components and 3 planes of 15 `g_i`); the wall node
+    /// list; and with a body the spread force density (3 f64 per real node), the mesh and
+    /// its reference, the particles' scratch and the node forces (8 per particle, twice).
+    /// Computed from the scene alone, before anything is allocated.
+    pub fn memory_estimate(&self) -> u64 {
+        let g = &self.grid;
+        let real = match self.precision {
+            Precision::F32 => 4u64,
+            Precision::F64 => 8,
+        };
+        let [px, py, pz] = g.np.map(|v| v as u64);
+        let (padded, plane) = (px * py * pz, px * py);
+        let (nodes, fluid_nodes) = (g.nodes() as u64, g.fluid_nodes() as u64);
+        let mut bytes = 2 * 4 * padded * real;
+        if self.phase_field {
+            let viscosity = u64::from(self.viscosity_ratio != 1.0);
+            bytes += (1 + 1 + 10 + viscosity) * padded * real;
+        }
+        let threads = self.threads.max(1) as u64;
+        let slabs = pz.div_ceil(pz.div_ceil(2 * threads).max(1));
+        bytes += slabs * (5 * 6 + 3 * 15) * plane * real;
+        bytes += 2 * 8 * pz + 24 * (nodes - fluid_nodes);
+        if let Some(b) = &self.body {
+            // Octahedron refined n times: 4·4ⁿ + 2 vertices, 8·4ⁿ triangles, 12·4ⁿ edges.
+            let quads = 4u64.pow(b.mesh_level.min(15));
+            let (v, t, e) = (4 * quads + 2, 8 * quads, 12 * quads);
+            // Per vertex: position, reference position, velocity, force (3 f64 each), vertex
+            // area, 8 node forces (48 bytes) in the body and again in the fluid's per-plane
+            // copy, 8 touched indices of the force density.
+            let per_vertex = 4 * 24 + 8 + 2 * 8 * 48 + 8 * 8;
+            // Per triangle: vertices, neighbours (3 u32 each), rest area; per edge: its two
+            // vertices (u32) and rest length.
+            bytes += 24 * nodes + per_vertex * v + (12 + 12 + 8) * t + (8 + 8) * e;
+        }
+        bytes
     }
 
     /// The body's moduli, size and place.
@@ -504,7 +746,7 @@ impl Scene {
         let c_area = check("C_A", c.c_area.unwrap_or(1.0), 0.0, 1e4, false)?;
         let c_v = check("C_V", c.c_v.unwrap_or(1.0), 0.0, 1e4, false)?;
         let mesh_level = match c.mesh_level {
-            Some(n) => check("mesh_level", n as f64, 1.0, 7.0, false)? as u32,
+            Some(n) => check_count("mesh_level", n.into(), 1, 7)? as u32,
             None => crate::membrane::mesh::default_level(radius),
         };
         let offset = check("offset_z", c.offset_z.unwrap_or(0.0), -1.0, 1.0, false)?;
@@ -536,9 +778,10 @@ impl Scene {
         if k1 > k1_max && std::env::var_os("CAPSULE_NO_PREFLIGHT").is_none() {
             return Err(Error::invalid(format!(
                 "membrane too stiff for the explicit coupling: K1 = {k1:.4e} exceeds the stable limit {k1_max:.4e} \
-                 ({}, mean edge l0 = {mean_edge:.3}, nu = {nu}, coupling_velocity {coupling:?}); \
+                 ({}, mean edge l0 = {mean_edge:.3}, nu = {}, coupling_velocity {coupling:?}); \
                  raise `G`, lower `Re` or `nu`, or use a coarser `mesh_level`",
-                k1_limit_formula(coupling)
+                k1_limit_formula(coupling),
+                short(nu)
             )));
         }
         check_viscosity_accuracy(nu, radius)?;

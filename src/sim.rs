@@ -17,8 +17,9 @@
 
 use crate::config::{BodySpec, CouplingVelocity, Scene, SceneConfig, SceneKind, ShapeKind};
 use crate::coupling;
-use crate::error::{Error, ErrorKind, Result};
+use crate::error::{Error, ErrorKind, Result, short};
 use crate::fluid::{FluidParams, FluidState, NodeForce, StepReport, Values, with_fluid};
+use crate::limits::MAX_STEPS_PER_CALL;
 use crate::membrane::{Membrane, Mesh, Moduli, Shape, WatchLimits, measure};
 use crate::watchdog;
 use nalgebra::Vector3;
@@ -173,14 +174,21 @@ impl Drop for Simulation {
     }
 }
 
-/// Version of the snapshot format written by [`Simulation::snapshot`] (3: fields tagged
-/// with their precision, f32 or f64).
-pub const SNAPSHOT_VERSION: u32 = 3;
+/// Version of the snapshot format written by [`Simulation::snapshot`] (its layout: see
+/// [`SNAPSHOT_MAGIC`]); `CHANGELOG.md` records what each version changed.
+pub const SNAPSHOT_VERSION: u32 = 4;
+
+/// The first bytes of a snapshot. Then, little-endian: the version (u32), the payload's
+/// length in bytes (u64) and its CRC-32 (IEEE, u32); then the payload, the state in
+/// postcard (the scene JSON, inputs, observables, fields, membrane and fault).
+pub const SNAPSHOT_MAGIC: [u8; 8] = *b"CAPSLBM\x01";
+
+/// Bytes of the header before the payload.
+const SNAPSHOT_HEADER: usize = 8 + 4 + 8 + 4;
 
 /// Everything needed to continue a run bit for bit.
 #[derive(Serialize, Deserialize)]
 struct Snapshot {
-    version: u32,
     /// The scene file as JSON (postcard is not self-describing, and the config skips its
     /// unset keys when serialised).
     config: String,
@@ -195,7 +203,7 @@ struct Snapshot {
 }
 
 impl Simulation {
-    /// A simulation of `json` (None or "" = the embedded default scene).
+    /// A simulation of `json` (None = the embedded default scene; see [`SceneConfig::from_json`]).
     pub fn from_json(json: Option<&str>) -> Result<Self> {
         Self::new(Scene::resolve(SceneConfig::from_json(json)?)?)
     }
@@ -293,12 +301,12 @@ impl Simulation {
         let limit = crate::config::speed_limit(self.scene.nu);
         let uw = self.scene.wall_velocity;
         if !ratio.is_finite() || (ratio * uw).abs() > limit {
-            let max = if uw > 0.0 { limit / uw } else { f64::INFINITY };
-            return Err(Error::out_of_range(
-                "wall_velocity",
-                ratio,
-                &format!("finite, |ratio| ≤ {max:.4} (|u_w| ≤ {limit:.4})"),
-            ));
+            let range = if uw > 0.0 {
+                format!("finite, |ratio| ≤ {} (|u_w| ≤ {})", short(limit / uw), short(limit))
+            } else {
+                "finite".to_string()
+            };
+            return Err(Error::out_of_range("wall_velocity", short(ratio), &range));
         }
         self.inputs.wall_velocity = ratio;
         self.apply_inputs();
@@ -311,7 +319,11 @@ impl Simulation {
         let peak = crate::config::DUCT_PEAK_TO_MEAN * self.scene.drive_scale;
         let max = if self.scene.kind == SceneKind::Pipe { limit / peak } else { 1e6 };
         if !ratio.is_finite() || ratio.abs() > max {
-            return Err(Error::out_of_range("pressure_drop", ratio, &format!("finite, |ratio| ≤ {max:.4}")));
+            return Err(Error::out_of_range(
+                "pressure_drop",
+                short(ratio),
+                &format!("finite, |ratio| ≤ {}", short(max)),
+            ));
         }
         self.inputs.pressure_drop = ratio;
         self.apply_inputs();
@@ -329,31 +341,70 @@ impl Simulation {
         p.body_force = [self.scene.pressure_drop * self.inputs.pressure_drop / lx, 0.0, 0.0];
     }
 
-    /// Advances the scene time by `dt` (t* units), running whole lattice steps.
+    /// Advances the scene time by `dt` (t* units), running whole lattice steps; refuses a
+    /// `dt` that implies more than [`MAX_STEPS_PER_CALL`] of them.
     pub fn advance(&mut self, dt: f64) -> Result<()> {
         if !dt.is_finite() || dt < 0.0 {
-            return Err(Error::out_of_range("dt", dt, "finite and ≥ 0"));
+            return Err(Error::out_of_range("dt", short(dt), "finite and ≥ 0"));
         }
-        self.advance_to(self.obs.time + dt)
+        let t = self.obs.time + dt;
+        let target = self.target_steps("dt", dt, t)?;
+        self.run_to(t, target)
     }
 
     /// Advances the scene time to exactly `t` (t* units): runs the lattice steps up to
-    /// ⌊t · steps_per_time⌋ and carries the remainder, so repeated calls never drift.
+    /// ⌊t · steps_per_time⌋ and carries the remainder, so repeated calls never drift. Refuses
+    /// a `t` that implies more than [`MAX_STEPS_PER_CALL`] steps from now.
     pub fn advance_to(&mut self, t: f64) -> Result<()> {
         if !t.is_finite() || t < self.obs.time {
-            return Err(Error::out_of_range("t", t, &format!("finite and ≥ the current time {}", self.obs.time)));
+            return Err(Error::out_of_range(
+                "t",
+                short(t),
+                &format!("finite and ≥ the current time {}", self.obs.time),
+            ));
         }
+        let target = self.target_steps("t", t, t)?;
+        self.run_to(t, target)
+    }
+
+    /// The lattice step count at scene time `t`, the target of a call whose argument `name`
+    /// is `value`; an error when it is not finite or more than [`MAX_STEPS_PER_CALL`] ahead.
+    fn target_steps(&self, name: &str, value: f64, t: f64) -> Result<u64> {
+        let spt = self.scene.steps_per_time;
+        let target = (t * spt + 1e-9).floor();
+        let ahead = target - self.obs.steps as f64;
+        if !(target.is_finite() && ahead <= MAX_STEPS_PER_CALL as f64) {
+            return Err(Error::out_of_range(
+                name,
+                short(value),
+                &format!(
+                    "it implies {} lattice steps ({} per t*), at most {} per call",
+                    short(ahead),
+                    short(spt),
+                    short(MAX_STEPS_PER_CALL as f64)
+                ),
+            ));
+        }
+        Ok(target as u64)
+    }
+
+    /// Runs the lattice steps up to `target` and sets the time to `t`.
+    fn run_to(&mut self, t: f64, target: u64) -> Result<()> {
         self.refuse_if_faulted()?;
-        let target_steps = (t * self.scene.steps_per_time + 1e-9).floor() as u64;
-        while self.obs.steps < target_steps {
+        while self.obs.steps < target {
             self.lattice_step()?;
         }
         self.obs.time = t;
         self.notify(|r, s| r.advanced(s))
     }
 
-    /// Runs `n` lattice steps (scene time advances by `n / steps_per_time`).
+    /// Runs `n` lattice steps (scene time advances by `n / steps_per_time`), at most
+    /// [`MAX_STEPS_PER_CALL`].
     pub fn run_steps(&mut self, n: u64) -> Result<()> {
+        if n > MAX_STEPS_PER_CALL {
+            let range = format!("at most {} lattice steps per call", short(MAX_STEPS_PER_CALL as f64));
+            return Err(Error::out_of_range("n", n, &range));
+        }
         self.refuse_if_faulted()?;
         for _ in 0..n {
             self.lattice_step()?;
@@ -504,7 +555,7 @@ impl Simulation {
             if !xyz[a].is_finite() || (self.fluid.walled(a) && !(xyz[a] >= 0.0 && xyz[a] <= l[a] as f64)) {
                 return Err(Error::out_of_range(
                     &format!("xyz[{a}]"),
-                    xyz[a],
+                    short(xyz[a]),
                     &format!("finite, in [0, {}] on a walled axis", l[a]),
                 ));
             }
@@ -601,7 +652,6 @@ impl Simulation {
     pub fn snapshot(&self) -> Vec<u8> {
         let (flow, phi) = self.fluid.values();
         let s = Snapshot {
-            version: SNAPSHOT_VERSION,
             config: serde_json::to_string(&self.scene.config).expect("config serialises"),
             inputs: self.inputs,
             obs: self.obs,
@@ -611,28 +661,29 @@ impl Simulation {
             node_forces: self.body.as_ref().map(|b| b.node_forces.iter().map(|n| (n.node, n.force)).collect()),
             fault: self.fault.as_ref().map(|e| e.message().to_string()),
         };
-        postcard::to_allocvec(&s).expect("snapshot serialises")
+        let payload = postcard::to_allocvec(&s).expect("snapshot serialises");
+        let mut out = Vec::with_capacity(SNAPSHOT_HEADER + payload.len());
+        out.extend_from_slice(&SNAPSHOT_MAGIC);
+        out.extend_from_slice(&SNAPSHOT_VERSION.to_le_bytes());
+        out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+        out.extend_from_slice(&crc32fast::hash(&payload).to_le_bytes());
+        out.extend_from_slice(&payload);
+        out
     }
 
     /// Rebuilds a simulation from [`Simulation::snapshot`] bytes.
     pub fn restore(bytes: &[u8]) -> Result<Self> {
-        let s: Snapshot = postcard::from_bytes(bytes)
-            .map_err(|e| Error::invalid(format!("state bytes are not a capsule-lbm snapshot: {e}")))?;
-        if s.version != SNAPSHOT_VERSION {
-            return Err(Error::invalid(format!(
-                "snapshot version {} is not supported (this build reads {SNAPSHOT_VERSION})",
-                s.version
-            )));
-        }
+        let s = decode_snapshot(bytes)?;
         let mut sim = Self::build(Scene::resolve(SceneConfig::from_json(Some(&s.config))?)?)?;
         sim.load(s)?;
         Ok(sim)
     }
 
     /// Overwrites this simulation's state with `bytes` from a simulation of the same scene.
+    /// The bytes are checked (header, version, checksum) and decoded in full before anything
+    /// is replaced: on an error the simulation is exactly as it was.
     pub fn restore_into(&mut self, bytes: &[u8]) -> Result<()> {
-        let s: Snapshot = postcard::from_bytes(bytes)
-            .map_err(|e| Error::invalid(format!("state bytes are not a capsule-lbm snapshot: {e}")))?;
+        let s = decode_snapshot(bytes)?;
         let mut theirs = SceneConfig::from_json(Some(&s.config))?;
         theirs.threads = self.scene.config.threads; // results do not depend on the thread count
         if theirs != self.scene.config {
@@ -653,11 +704,19 @@ impl Simulation {
                 ours.name()
             )));
         }
+        let n = self.fluid.grid().n;
         let body_fits = match (&self.body, &s.positions, &s.node_forces) {
-            (Some(b), Some(pos), Some(_)) => pos.len() == b.membrane.mesh.positions.len(),
+            (Some(b), Some(pos), Some(nf)) => {
+                pos.len() == b.membrane.mesh.positions.len()
+                    && nf.iter().all(|(node, _)| (0..3).all(|a| node[a] < n[a]))
+            }
             (None, None, None) => true,
             _ => false,
         };
+        if !(s.inputs.wall_velocity.is_finite() && s.inputs.pressure_drop.is_finite()) {
+            return Err(Error::invalid("snapshot inputs are not finite"));
+        }
+        // The last fallible step: it changes nothing when it fails.
         if !body_fits || !self.fluid.load_values(s.flow, s.phi) {
             return Err(bad());
         }
@@ -672,6 +731,49 @@ impl Simulation {
         self.fault = s.fault.map(|m| Error::new(ErrorKind::Unstable, m));
         Ok(())
     }
+}
+
+/// The payload of [`Simulation::snapshot`] bytes, after checking the magic, the version,
+/// the length and the CRC-32, decoded in full.
+fn decode_snapshot(bytes: &[u8]) -> Result<Snapshot> {
+    let not_ours = || Error::invalid("state bytes are not a capsule-lbm snapshot");
+    if bytes.len() < SNAPSHOT_HEADER || bytes[..8] != SNAPSHOT_MAGIC {
+        // Versions up to 3 were bare postcard, starting with their version number.
+        if let Some(&v @ 1..=3) = bytes.first() {
+            return Err(Error::invalid(format!(
+                "snapshot version {v} is not supported (this build reads {SNAPSHOT_VERSION})"
+            )));
+        }
+        return Err(not_ours());
+    }
+    let word = |at: usize, n: usize| bytes[at..at + n].iter().rev().fold(0u64, |w, &b| w << 8 | u64::from(b));
+    let version = word(8, 4);
+    if version != u64::from(SNAPSHOT_VERSION) {
+        return Err(Error::invalid(format!(
+            "snapshot version {version} is not supported (this build reads {SNAPSHOT_VERSION})"
+        )));
+    }
+    let (len, crc) = (word(12, 8), word(20, 4) as u32);
+    let payload = &bytes[SNAPSHOT_HEADER..];
+    if payload.len() as u64 != len {
+        return Err(Error::invalid(format!(
+            "snapshot is {} bytes long but its header says {}: truncated or extended",
+            bytes.len(),
+            SNAPSHOT_HEADER as u64 + len.min(u64::MAX - SNAPSHOT_HEADER as u64)
+        )));
+    }
+    let actual = crc32fast::hash(payload);
+    if actual != crc {
+        return Err(Error::invalid(format!(
+            "snapshot checksum mismatch (CRC-32 {actual:08x}, header {crc:08x}): the state is corrupted"
+        )));
+    }
+    let (s, rest): (Snapshot, _) =
+        postcard::take_from_bytes(payload).map_err(|e| Error::invalid(format!("snapshot payload: {e}")))?;
+    if !rest.is_empty() {
+        return Err(not_ours());
+    }
+    Ok(s)
 }
 
 impl Body {

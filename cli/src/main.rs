@@ -1,5 +1,6 @@
 //! `capsule-lbm`: command-line front end. `main` is parse → run → exit code.
 
+use capsule_lbm::error::short;
 use capsule_lbm::interface::OUTPUTS;
 use capsule_lbm::{Error, Scene, SceneConfig, Simulation, trace};
 use clap::{Parser, Subcommand};
@@ -79,7 +80,8 @@ enum Command {
         /// Override a scene key (as for `run`). Repeatable.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
-        /// Print the derived quantities (grid, drive, K1, steps per t*) instead.
+        /// Print the derived quantities (grid, drive, K1, steps per t*, the memory estimate
+        /// and limit in bytes) instead.
         #[arg(long)]
         derived: bool,
     },
@@ -168,7 +170,11 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
         Command::Scene { scene, set, derived } => {
             let s = Scene::resolve(load_config(scene.as_deref(), &set)?)?;
             let json = if derived {
-                serde_json::to_string_pretty(&s)
+                let mut v = serde_json::to_value(&s).expect("scene serialises");
+                let limit = capsule_lbm::config::memory_limit(s.config.memory_limit_mib)?;
+                v["memory_estimate_bytes"] = s.memory_estimate().into();
+                v["memory_limit_bytes"] = limit.bytes.into();
+                serde_json::to_string_pretty(&v)
             } else {
                 serde_json::to_string_pretty(&s.explicit_config())
             };
@@ -222,11 +228,18 @@ fn load_config(path: Option<&std::path::Path>, set: &[String]) -> Result<SceneCo
         Some(p) => {
             let text = std::fs::read_to_string(p)
                 .map_err(|e| Error::new(capsule_lbm::ErrorKind::Io, format!("{}: {e}", p.display())))?;
+            if text.trim().is_empty() {
+                return Err(Error::invalid(format!(
+                    "{}: the scene file is empty; a scene is a JSON object (`{{}}` takes every default; no file is the embedded default scene)",
+                    p.display()
+                )));
+            }
             (text, p.display().to_string())
         }
     };
-    let text = if set.is_empty() { text } else { capsule_lbm::interface::with_overrides(&text, set)? };
-    SceneConfig::from_json(Some(&text)).map_err(|e| Error::invalid(format!("{origin}: {}", e.message())))
+    let named = |e: Error| Error::invalid(format!("{origin}: {}", e.message()));
+    let text = if set.is_empty() { text } else { capsule_lbm::interface::with_overrides(&text, set).map_err(named)? };
+    SceneConfig::from_json(Some(&text)).map_err(named)
 }
 
 /// One CSV row of `o`, the columns of [`OUTPUTS`].
@@ -240,14 +253,22 @@ fn csv_row(o: &capsule_lbm::Observables) -> String {
 /// 0.30000000000000004 (the time column prints what was asked for).
 fn output_times(time: f64, interval: f64) -> Result<Vec<f64>, Error> {
     if !(interval > 0.0 && interval.is_finite()) {
-        return Err(Error::out_of_range("--interval", interval, "finite and > 0"));
+        return Err(Error::out_of_range("--interval", short(interval), "finite and > 0"));
     }
     if !(time.is_finite() && time >= interval) {
-        return Err(Error::out_of_range("--time", time, &format!("finite and ≥ --interval = {interval}")));
+        return Err(Error::out_of_range(
+            "--time",
+            short(time),
+            &format!("finite and ≥ --interval = {}", short(interval)),
+        ));
     }
     let n = (time / interval * (1.0 - 1e-12)).ceil() as u64;
     if n > 10_000_000 {
-        return Err(Error::out_of_range("--interval", interval, &format!("≥ --time / 1e7 = {:e}", time / 1e7)));
+        return Err(Error::out_of_range(
+            "--interval",
+            short(interval),
+            &format!("≥ --time / 1e7 = {}", short(time / 1e7)),
+        ));
     }
     let decimal = |x: f64| format!("{x:.14e}").parse::<f64>().unwrap_or(x);
     Ok((1..=n).map(|k| if k == n { time } else { decimal(k as f64 * interval) }).collect())

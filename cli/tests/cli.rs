@@ -41,6 +41,27 @@ fn csv_has_the_table_columns_and_ends_at_the_requested_time() {
 }
 
 #[test]
+fn numbers_in_flag_errors_print_short() {
+    for (args, want) in [
+        (
+            ["--time=1e300", "--interval=1e-300"],
+            "parameter `--interval` = 1e-300 is out of range: ≥ --time / 1e7 = 1e293",
+        ),
+        (
+            ["--time=1e-300", "--interval=0.1"],
+            "parameter `--time` = 1e-300 is out of range: finite and ≥ --interval = 0.1",
+        ),
+    ] {
+        let o = cli(&["run", args[0], args[1], "--quiet"]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && err.contains(want), "{args:?}: {err}");
+    }
+    let o = cli(&["run", "--time=1e300", "--interval=1e299", "--quiet"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("parameter `t` = 1e299") && err.contains("per call"), "{err}");
+}
+
+#[test]
 fn bad_times_are_errors_naming_the_flag() {
     for (time, interval) in [("0.05", "0.1"), ("nan", "0.1"), ("-1", "0.1"), ("inf", "0.1"), ("1", "0")] {
         let o = cli(&["run", &format!("--time={time}"), &format!("--interval={interval}"), "--quiet"]);
@@ -65,4 +86,33 @@ fn set_overrides_and_the_scene_command_round_trip() {
     assert_eq!(a, b, "the explicit scene runs the same, bit for bit");
     let o = cli(&["run", &f, "--set", "radios=3", "--quiet"]);
     assert!(String::from_utf8_lossy(&o.stderr).contains("`radios` is not a scene key"));
+}
+
+#[test]
+fn an_empty_scene_file_is_refused_and_no_file_is_the_default() {
+    for (name, text) in [("empty.json", ""), ("blank.json", " \n\t\n"), ("array.json", "[]")] {
+        let f = scene_file(name, text);
+        for args in [vec!["scene", &f], vec!["scene", &f, "--set", "G=0.2"]] {
+            let o = cli(&args);
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert!(
+                !o.status.success() && err.contains(&f) && err.contains("a scene is a JSON object"),
+                "{args:?}: {err}"
+            );
+        }
+    }
+    let v: serde_json::Value = serde_json::from_str(&stdout(&cli(&["scene"]))).unwrap();
+    assert_eq!((v["radius"].as_f64(), v["G"].as_f64()), (Some(6.0), Some(0.075)), "the embedded default");
+}
+
+#[test]
+fn scene_derived_prints_the_memory_estimate_and_limit() {
+    let f = scene_file("m.json", SCENE);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&cli(&["scene", &f, "--derived"]))).unwrap();
+    let scene = capsule_lbm::Scene::resolve(capsule_lbm::SceneConfig::from_json(Some(SCENE)).unwrap()).unwrap();
+    assert_eq!(v["memory_estimate_bytes"].as_u64(), Some(scene.memory_estimate()));
+    assert!(v["memory_limit_bytes"].as_u64().is_some_and(|l| l >= 1 << 20), "{v}");
+    let o = cli(&["scene", "--set", "domain=[1024,1024,1024]"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("the scene needs an estimated"), "{err}");
 }

@@ -87,7 +87,7 @@ pub const SCENE_KEYS: &[SceneKey] = &[
         Number,
         None,
         "shear 0.025; pipe 0.71",
-        "(0, 1e4]",
+        "(0, 1e4]; at most 1e7 lattice steps per t*",
         "Reynolds number: shear Gamma R^2/nu, pipe H u_mean/nu (instead of `wall_velocity` / `pressure_drop`)",
     ),
     key(
@@ -119,7 +119,7 @@ pub const SCENE_KEYS: &[SceneKey] = &[
         Number,
         Some("dx/dt"),
         "from `Re`",
-        "[0, 0.1 + 0.5 nu]",
+        "[0, 0.1 + 0.5 nu]; at most 1e7 lattice steps per t*",
         "Shear: wall speed u_w (instead of `Re`)",
     ),
     key(
@@ -127,7 +127,7 @@ pub const SCENE_KEYS: &[SceneKey] = &[
         Number,
         None,
         "from `Re`; periodic 0",
-        "[0, 1e3]",
+        "[0, 1e3]; pipe: at most 1e7 lattice steps per t*",
         "Pipe and periodic: pressure drop over Lx (instead of `Re`)",
     ),
     key(
@@ -202,10 +202,18 @@ pub const SCENE_KEYS: &[SceneKey] = &[
         Integer,
         None,
         "0 (200 with the phase field)",
-        ">= 0",
+        "0..1e7",
         "Lattice steps at rest before the drive starts",
     ),
     key("threads", Integer, None, "all cores", "1..256", "Worker threads (results do not depend on it)"),
+    key(
+        "memory_limit_mib",
+        Integer,
+        Some("MiB"),
+        "$CAPSULE_LBM_MEMORY_LIMIT_MIB, else half of MemAvailable",
+        "1..1e9",
+        "Largest memory estimate a scene may have (`capsule-lbm scene --derived` prints it); larger scenes are refused before anything is allocated",
+    ),
     key(
         "coupling_velocity",
         Choice(&["streamed", "paper"]),
@@ -237,9 +245,35 @@ pub fn scene_key(name: &str) -> Option<&'static SceneKey> {
     SCENE_KEYS.iter().find(|k| k.name == name)
 }
 
+/// The scene key closest to `name` (edit distance, ignoring case), if it is within a third
+/// of the name's length (at least 1): the hint of an unknown-key message.
+pub fn nearest_scene_key(name: &str) -> Option<&'static str> {
+    let name: Vec<char> = name.to_lowercase().chars().collect();
+    if name.len() > 64 {
+        return None;
+    }
+    let distance = |key: &str| {
+        let key: Vec<char> = key.to_lowercase().chars().collect();
+        let mut row: Vec<usize> = (0..=key.len()).collect();
+        for (i, a) in name.iter().enumerate() {
+            let mut diagonal = row[0];
+            row[0] = i + 1;
+            for (j, b) in key.iter().enumerate() {
+                let next = (diagonal + usize::from(a != b)).min(row[j] + 1).min(row[j + 1] + 1);
+                diagonal = row[j + 1];
+                row[j + 1] = next;
+            }
+        }
+        row[key.len()]
+    };
+    let (best, d) = SCENE_KEYS.iter().map(|k| (k.name, distance(k.name))).min_by_key(|&(_, d)| d)?;
+    (d <= (name.len() / 3).max(1)).then_some(best)
+}
+
 /// `text` (a scene file) with `KEY=VALUE` overrides applied: each value is read as JSON, and
-/// a bare word that is not JSON as a string (`--set shape=biconcave`). A key that is not a
-/// scene key is refused by name; the result is validated like any scene file.
+/// a bare word that is not JSON as a string (`--set shape=biconcave`). Empty `text` stands for
+/// the embedded default scene. A key that is not a scene key is refused by name; the result is
+/// validated like any scene file.
 pub fn with_overrides(text: &str, overrides: &[String]) -> crate::error::Result<String> {
     let text = if text.trim().is_empty() { crate::config::EMBEDDED_DEFAULT } else { text };
     let mut scene: serde_json::Map<String, serde_json::Value> = serde_json::from_str(text)
@@ -250,11 +284,10 @@ pub fn with_overrides(text: &str, overrides: &[String]) -> crate::error::Result<
             .ok_or_else(|| crate::error::Error::invalid(format!("override {o:?} is not KEY=VALUE (e.g. G=0.3)")))?;
         let key = key.trim();
         if scene_key(key).is_none() {
-            let names: Vec<&str> = SCENE_KEYS.iter().map(|k| k.name).collect();
-            return Err(crate::error::Error::invalid(format!(
-                "override `{key}` is not a scene key; the keys are {}",
-                names.join(", ")
-            )));
+            let hint = nearest_scene_key(key).map_or(String::new(), |k| format!("did you mean `{k}`? "));
+            return Err(crate::error::Error::invalid(crate::config::fit_message(&format!(
+                "override `{key}` is not a scene key ({hint}every key: docs/scenes.md)"
+            ))));
         }
         let v = serde_json::from_str(value.trim()).unwrap_or_else(|_| serde_json::Value::String(value.trim().into()));
         scene.insert(key.to_string(), v);
@@ -290,6 +323,7 @@ mod tests {
             initial_velocity: Some([0.0; 3]),
             equilibration_steps: Some(0),
             threads: Some(1),
+            memory_limit_mib: Some(1024),
             coupling_velocity: Some(Default::default()),
             volume_correction: Some(true),
             precision: crate::config::Precision::F32,
