@@ -16,6 +16,7 @@
 #![expect(clippy::type_complexity, reason = "a test helper returns its measurements as one tuple")]
 
 use capsule_lbm::config::{CouplingVelocity, k1_limit, speed_limit};
+use capsule_lbm::error::short;
 use capsule_lbm::membrane::Mesh;
 use capsule_lbm::watchdog::SPEED_MARGIN;
 use capsule_lbm::{ErrorKind, Scene, SceneConfig, Simulation};
@@ -215,7 +216,7 @@ fn speed_preflight_each_side() {
         if refused {
             let e = r.err().unwrap();
             assert_eq!(e.kind(), ErrorKind::InvalidInput);
-            assert!(e.message().contains("peak speed") && e.message().contains(&format!("{limit:.4}")), "{e}");
+            assert!(e.message().contains("peak speed") && e.message().contains(&short(limit)), "{e}");
         } else {
             let mut s = r.unwrap();
             s.run_steps(200).unwrap();
@@ -245,7 +246,7 @@ fn speed_watchdog_stops_a_runaway_flow_at_the_predicted_step() {
     );
     assert!((u1 - f).abs() < 0.5 * f, "u1 = {u1}");
     assert_eq!(e.kind(), ErrorKind::Unstable);
-    assert!(e.message().contains("max |u|") && e.message().contains(&format!("{bound:.4}")), "{e}");
+    assert!(e.message().contains("max |u|") && e.message().contains(&short(bound)), "{e}");
     assert_eq!(at, predicted);
     assert!(last <= bound && last > bound - 1.5 * f);
     assert_stopped(&mut s);
