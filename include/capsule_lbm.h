@@ -236,7 +236,7 @@ int32_t capsule_do_step(CapsuleSim *sim, double dt);
 int32_t capsule_run_steps(CapsuleSim *sim, uint64_t n);
 
 /*
- The scene time t* reached so far (0 when the drive starts, after equilibration).
+ Output `time`: Scene time t* since the drive started [t*].
 
  # Safety
  `sim` is NULL or a live instance; `t` is NULL or writable.
@@ -244,7 +244,7 @@ int32_t capsule_run_steps(CapsuleSim *sim, uint64_t n);
 int32_t capsule_get_time(const CapsuleSim *sim, double *t);
 
 /*
- Lattice steps run since the drive started.
+ Output `steps`: Lattice steps since the drive started.
 
  # Safety
  `sim` is NULL or a live instance; `steps` is NULL or writable.
@@ -260,8 +260,8 @@ int32_t capsule_get_steps(const CapsuleSim *sim, uint64_t *steps);
 int32_t capsule_get_steps_per_time(const CapsuleSim *sim, double *steps_per_time);
 
 /*
- The Taylor deformation parameter D_xz = (L - B)/(L + B) in the x-z plane
- (dimensionless; 0 for a sphere and without a body).
+ Output `D_xz`: Taylor deformation parameter D_xz = (L - B)/(L + B) in the x-z plane (0
+ without a body).
 
  # Safety
  `sim` is NULL or a live instance; `d` is NULL or writable.
@@ -269,7 +269,7 @@ int32_t capsule_get_steps_per_time(const CapsuleSim *sim, double *steps_per_time
 int32_t capsule_get_dxz(const CapsuleSim *sim, double *d);
 
 /*
- Inclination of the capsule's major axis to the x axis in the x-z plane, in radians.
+ Output `inclination`: Inclination of the body's major axis to x in the x-z plane [rad].
 
  # Safety
  `sim` is NULL or a live instance; `theta` is NULL or writable.
@@ -277,8 +277,9 @@ int32_t capsule_get_dxz(const CapsuleSim *sim, double *d);
 int32_t capsule_get_inclination(const CapsuleSim *sim, double *theta);
 
 /*
- The capsule's centroid as fractions of the domain, `xyz = {x/Lx, y/Ly, z/Lz}` (unwrapped
- on periodic axes, so a capsule carried down the pipe goes past 1; 0.5 without a body).
+ Outputs `xyz[0]` = `centroid_x`: Body centroid x/Lx (unwrapped across the periodic boundary;
+ 0.5 without a body). `xyz[1]` = `centroid_y`: Body centroid y/Ly (0.5 without a body).
+ `xyz[2]` = `centroid_z`: Body centroid z/Lz (0.5 without a body).
 
  # Safety
  `sim` is NULL or a live instance; `xyz` is NULL or points to 3 writable doubles.
@@ -286,7 +287,7 @@ int32_t capsule_get_inclination(const CapsuleSim *sim, double *theta);
 int32_t capsule_get_centroid(const CapsuleSim *sim, double *xyz);
 
 /*
- Membrane area over its initial area, A/A0 (1 without a body).
+ Output `area`: Membrane area A/A0 (1 without a body).
 
  # Safety
  `sim` is NULL or a live instance; `a` is NULL or writable.
@@ -294,7 +295,7 @@ int32_t capsule_get_centroid(const CapsuleSim *sim, double *xyz);
 int32_t capsule_get_area(const CapsuleSim *sim, double *a);
 
 /*
- Enclosed volume over its initial volume, V/V0 (1 without a body).
+ Output `volume`: Enclosed volume V/V0 (1 without a body).
 
  # Safety
  `sim` is NULL or a live instance; `v` is NULL or writable.
@@ -302,8 +303,8 @@ int32_t capsule_get_area(const CapsuleSim *sim, double *a);
 int32_t capsule_get_volume(const CapsuleSim *sim, double *v);
 
 /*
- Volume put back by the volume correction since the start, over V0: the leak of the
- coupling that it cancelled (0 when the scene sets `"volume_correction": false`).
+ Output `volume_added`: Volume put back by the volume correction since the start, over V0
+ (the coupling's leak; 0 when the correction is off).
 
  # Safety
  `sim` is NULL or a live instance; `v` is NULL or writable.
@@ -311,7 +312,7 @@ int32_t capsule_get_volume(const CapsuleSim *sim, double *v);
 int32_t capsule_get_volume_added(const CapsuleSim *sim, double *v);
 
 /*
- Largest fluid speed |u| over the lattice at the last step, in lattice units (dx/dt).
+ Output `max_velocity`: Largest fluid speed |u| over the lattice at the last step [dx/dt].
 
  # Safety
  `sim` is NULL or a live instance; `u` is NULL or writable.

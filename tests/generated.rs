@@ -1,6 +1,7 @@
 //! Every artifact written from the interface tables (`src/interface/docs.rs`) is committed
-//! as generated: `docs/scenes.md`, the README key table, the Python stubs' outputs and the C
-//! ABI's output index. Regenerate with `cargo run --release -- docs`.
+//! as generated: `docs/scenes.md`, the README key table, the Python stubs' outputs, the C
+//! ABI's output index and the first paragraph of each named C getter's doc (and so the
+//! header, which `ffi/tests/header.rs` compares). Regenerate with `cargo run --release -- docs`.
 
 use capsule_lbm::interface::docs::ARTIFACTS;
 use std::path::Path;

@@ -303,7 +303,9 @@ fn get<T>(
     with_ref(name, sim, |h| put(out, arg, f(&h.sim)))
 }
 
-/// The scene time t* reached so far (0 when the drive starts, after equilibration).
+// BEGIN GENERATED c-getter time (cargo run --release -- docs)
+/// Output `time`: Scene time t* since the drive started [t*].
+// END GENERATED c-getter time (cargo run --release -- docs)
 ///
 /// # Safety
 /// `sim` is NULL or a live instance; `t` is NULL or writable.
@@ -313,7 +315,9 @@ pub unsafe extern "C" fn capsule_get_time(sim: *const CapsuleSim, t: *mut f64) -
     get("capsule_get_time", unsafe { sim.as_ref() }, unsafe { t.as_mut() }, "t", |s| s.observables().time)
 }
 
-/// Lattice steps run since the drive started.
+// BEGIN GENERATED c-getter steps (cargo run --release -- docs)
+/// Output `steps`: Lattice steps since the drive started.
+// END GENERATED c-getter steps (cargo run --release -- docs)
 ///
 /// # Safety
 /// `sim` is NULL or a live instance; `steps` is NULL or writable.
@@ -339,8 +343,10 @@ pub unsafe extern "C" fn capsule_get_steps_per_time(sim: *const CapsuleSim, step
     )
 }
 
-/// The Taylor deformation parameter D_xz = (L - B)/(L + B) in the x-z plane
-/// (dimensionless; 0 for a sphere and without a body).
+// BEGIN GENERATED c-getter dxz (cargo run --release -- docs)
+/// Output `D_xz`: Taylor deformation parameter D_xz = (L - B)/(L + B) in the x-z plane (0
+/// without a body).
+// END GENERATED c-getter dxz (cargo run --release -- docs)
 ///
 /// # Safety
 /// `sim` is NULL or a live instance; `d` is NULL or writable.
@@ -350,7 +356,9 @@ pub unsafe extern "C" fn capsule_get_dxz(sim: *const CapsuleSim, d: *mut f64) ->
     get("capsule_get_dxz", unsafe { sim.as_ref() }, unsafe { d.as_mut() }, "d", |s| s.observables().d_xz)
 }
 
-/// Inclination of the capsule's major axis to the x axis in the x-z plane, in radians.
+// BEGIN GENERATED c-getter inclination (cargo run --release -- docs)
+/// Output `inclination`: Inclination of the body's major axis to x in the x-z plane [rad].
+// END GENERATED c-getter inclination (cargo run --release -- docs)
 ///
 /// # Safety
 /// `sim` is NULL or a live instance; `theta` is NULL or writable.
@@ -362,8 +370,11 @@ pub unsafe extern "C" fn capsule_get_inclination(sim: *const CapsuleSim, theta: 
     })
 }
 
-/// The capsule's centroid as fractions of the domain, `xyz = {x/Lx, y/Ly, z/Lz}` (unwrapped
-/// on periodic axes, so a capsule carried down the pipe goes past 1; 0.5 without a body).
+// BEGIN GENERATED c-getter centroid (cargo run --release -- docs)
+/// Outputs `xyz[0]` = `centroid_x`: Body centroid x/Lx (unwrapped across the periodic boundary;
+/// 0.5 without a body). `xyz[1]` = `centroid_y`: Body centroid y/Ly (0.5 without a body).
+/// `xyz[2]` = `centroid_z`: Body centroid z/Lz (0.5 without a body).
+// END GENERATED c-getter centroid (cargo run --release -- docs)
 ///
 /// # Safety
 /// `sim` is NULL or a live instance; `xyz` is NULL or points to 3 writable doubles.
@@ -375,7 +386,9 @@ pub unsafe extern "C" fn capsule_get_centroid(sim: *const CapsuleSim, xyz: *mut 
     })
 }
 
-/// Membrane area over its initial area, A/A0 (1 without a body).
+// BEGIN GENERATED c-getter area (cargo run --release -- docs)
+/// Output `area`: Membrane area A/A0 (1 without a body).
+// END GENERATED c-getter area (cargo run --release -- docs)
 ///
 /// # Safety
 /// `sim` is NULL or a live instance; `a` is NULL or writable.
@@ -385,7 +398,9 @@ pub unsafe extern "C" fn capsule_get_area(sim: *const CapsuleSim, a: *mut f64) -
     get("capsule_get_area", unsafe { sim.as_ref() }, unsafe { a.as_mut() }, "a", |s| s.observables().area)
 }
 
-/// Enclosed volume over its initial volume, V/V0 (1 without a body).
+// BEGIN GENERATED c-getter volume (cargo run --release -- docs)
+/// Output `volume`: Enclosed volume V/V0 (1 without a body).
+// END GENERATED c-getter volume (cargo run --release -- docs)
 ///
 /// # Safety
 /// `sim` is NULL or a live instance; `v` is NULL or writable.
@@ -395,8 +410,10 @@ pub unsafe extern "C" fn capsule_get_volume(sim: *const CapsuleSim, v: *mut f64)
     get("capsule_get_volume", unsafe { sim.as_ref() }, unsafe { v.as_mut() }, "v", |s| s.observables().volume)
 }
 
-/// Volume put back by the volume correction since the start, over V0: the leak of the
-/// coupling that it cancelled (0 when the scene sets `"volume_correction": false`).
+// BEGIN GENERATED c-getter volume_added (cargo run --release -- docs)
+/// Output `volume_added`: Volume put back by the volume correction since the start, over V0
+/// (the coupling's leak; 0 when the correction is off).
+// END GENERATED c-getter volume_added (cargo run --release -- docs)
 ///
 /// # Safety
 /// `sim` is NULL or a live instance; `v` is NULL or writable.
@@ -408,7 +425,9 @@ pub unsafe extern "C" fn capsule_get_volume_added(sim: *const CapsuleSim, v: *mu
     })
 }
 
-/// Largest fluid speed |u| over the lattice at the last step, in lattice units (dx/dt).
+// BEGIN GENERATED c-getter max_velocity (cargo run --release -- docs)
+/// Output `max_velocity`: Largest fluid speed |u| over the lattice at the last step [dx/dt].
+// END GENERATED c-getter max_velocity (cargo run --release -- docs)
 ///
 /// # Safety
 /// `sim` is NULL or a live instance; `u` is NULL or writable.

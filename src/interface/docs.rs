@@ -136,6 +136,43 @@ pub fn c_output_index() -> String {
     list + "///\n"
 }
 
+/// The first paragraph of the doc of a named C getter, from the outputs it writes: one
+/// output, or the components of a group written to `out[0..n]`, each with its unit.
+pub fn c_getter_doc(names: &[&str], out: &str) -> String {
+    let described = |name: &str| {
+        let (_, o) = super::output(name).unwrap_or_else(|| panic!("{name} is not an output"));
+        match o.unit {
+            Some(u) => format!("{} [{u}].", o.doc),
+            None => format!("{}.", o.doc),
+        }
+    };
+    let text = match names {
+        [one] => format!("Output `{one}`: {}", described(one)),
+        many => {
+            let list: Vec<String> =
+                many.iter().enumerate().map(|(i, n)| format!("`{out}[{i}]` = `{n}`: {}", described(n))).collect();
+            format!("Outputs {}", list.join(" "))
+        }
+    };
+    wrap_doc(&text, 96)
+}
+
+/// `text` as `///` lines of at most `width` characters.
+fn wrap_doc(text: &str, width: usize) -> String {
+    let mut out = String::new();
+    let mut line = String::from("///");
+    for word in text.split_whitespace() {
+        if line.len() + 1 + word.len() > width && line.len() > 3 {
+            out += &line;
+            out.push('\n');
+            line = String::from("///");
+        }
+        line.push(' ');
+        line += word;
+    }
+    out + &line + "\n"
+}
+
 /// `text` with the lines between the line containing `begin` and the line containing `end`
 /// replaced by `body`; `None` if either marker is missing.
 pub fn splice(text: &str, begin: &str, end: &str, body: &str) -> Option<String> {
@@ -182,6 +219,18 @@ pub struct Artifact {
     pub text: fn(&Path) -> Result<String>,
 }
 
+/// The artifact of the named C getter `capsule_get_$c`: its doc's first paragraph, from the
+/// outputs `$names`, between `// BEGIN GENERATED c-getter $c` and its `END` in ffi/src/lib.rs.
+macro_rules! c_getter {
+    ($c:literal, [$($names:literal),+], $out:literal) => {
+        Artifact {
+            path: "ffi/src/lib.rs",
+            markers: Some((concat!("// BEGIN GENERATED c-getter ", $c, " "), concat!("// END GENERATED c-getter ", $c, " "))),
+            text: |_| Ok(c_getter_doc(&[$($names),+], $out)),
+        }
+    };
+}
+
 /// Every artifact written from the interface tables.
 pub const ARTIFACTS: &[Artifact] = &[
     Artifact { path: "docs/scenes.md", markers: None, text: |_| Ok(scenes_md()) },
@@ -210,6 +259,15 @@ pub const ARTIFACTS: &[Artifact] = &[
         markers: Some(("/// BEGIN GENERATED output index", "/// END GENERATED output index")),
         text: |_| Ok(c_output_index()),
     },
+    c_getter!("time", ["time"], "t"),
+    c_getter!("steps", ["steps"], "steps"),
+    c_getter!("dxz", ["D_xz"], "d"),
+    c_getter!("inclination", ["inclination"], "theta"),
+    c_getter!("centroid", ["centroid_x", "centroid_y", "centroid_z"], "xyz"),
+    c_getter!("area", ["area"], "a"),
+    c_getter!("volume", ["volume"], "v"),
+    c_getter!("volume_added", ["volume_added"], "v"),
+    c_getter!("max_velocity", ["max_velocity"], "u"),
 ];
 
 impl Artifact {
