@@ -339,18 +339,11 @@ impl<R: Real, V: Viscosity<R>> FlowKernel<'_, R, V> {
         let (grid, flow) = (self.inputs.grid, self.inputs.flow);
         let (plane, nx) = (grid.plane(), grid.np[0]);
         let mu = match self.inputs.mu.field() {
-            Some(f) => Planes::new(std::array::from_fn(|d| &f.data[(z + d - 1) * plane..(z + d) * plane]), 0, 0, nx),
+            Some(f) => Planes::around(grid, f, z),
             None => Planes::new([&[]; 3], 0, 0, nx),
         };
-        BulkReads { strain: Planes::new(strain_around, 0, plane, nx), mu, flow: flow_planes(grid, flow, z) }
+        BulkReads { strain: Planes::new(strain_around, 0, plane, nx), mu, flow: Planes::around(grid, flow, z) }
     }
-}
-
-/// The planes around `z` of the flow field.
-fn flow_planes<R: Real>(grid: &Grid, flow: &Field<R>, z: usize) -> Planes<R, { flow::N }> {
-    let stride = flow.plane_stride();
-    let planes = std::array::from_fn(|d| &flow.data[(z + d - 1) * stride..(z + d) * stride]);
-    Planes::new(planes, 0, grid.plane(), grid.np[0])
 }
 
 /// What [`FlowKernel::bulk_moments`] reads around one plane.
@@ -368,7 +361,7 @@ struct BulkReads<R> {
 #[inline(always)]
 fn strain_plane<R: Real>(grid: &Grid, flow: &Field<R>, z: usize, slot: &mut [R]) {
     let plane = grid.plane();
-    let planes = flow_planes(grid, flow, z);
+    let planes = Planes::around(grid, flow, z);
     for y in grid.real_range(1) {
         // SAFETY: every lane is a real node of plane z; the slot holds 6 components.
         lanes_over!(R, grid.real_range(0), |x, W| {

@@ -122,13 +122,6 @@ fn bisect(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
     0.5 * (a + b)
 }
 
-/// The three planes `z − 1`, `z`, `z + 1` of `f` for [`Planes`] reads.
-fn planes_around<R: Real, const K: usize>(grid: &Grid, f: &Field<R>, z: usize) -> Planes<R, K> {
-    let stride = f.plane_stride();
-    let planes = std::array::from_fn(|d| &f.data[(z + d - 1) * stride..(z + d) * stride]);
-    Planes::new(planes, 0, grid.plane(), grid.np[0])
-}
-
 /// Phase-moment pass: `b`, `m`, `K` at every real node from φ and u.
 pub fn phase_moments<R: Real>(grid: &Grid, eos: &Eos, phi: &Field<R>, flow_f: &Field<R>, out: &mut Field<R>) {
     par_planes(out, grid.real_range(2), |z, chunk| simd!(phase_moments_plane(grid, eos, phi, flow_f, z, chunk)));
@@ -139,8 +132,8 @@ pub fn phase_moments<R: Real>(grid: &Grid, eos: &Eos, phi: &Field<R>, flow_f: &F
 fn phase_moments_plane<R: Real>(grid: &Grid, eos: &Eos, phi: &Field<R>, flow_f: &Field<R>, z: usize, chunk: &mut [R]) {
     let plane = grid.plane();
     let kappa = eos.kappa;
-    let phis: Planes<R, 1> = planes_around(grid, phi, z);
-    let flows: Planes<R, { flow::N }> = planes_around(grid, flow_f, z);
+    let phis: Planes<R, 1> = Planes::around(grid, phi, z);
+    let flows: Planes<R, { flow::N }> = Planes::around(grid, flow_f, z);
     for y in grid.real_range(1) {
         lanes_over!(R, grid.real_range(0), |x, W| {
             let o = grid.in_plane(x, y);
@@ -248,8 +241,8 @@ pub fn phase_gather<R: Real>(grid: &Grid, m: &Field<R>, phi: &Field<R>, out: &mu
 /// [`phase_gather`] of padded plane `z` into its chunk of the output.
 #[inline(always)]
 fn phase_gather_plane<R: Real>(grid: &Grid, m: &Field<R>, phi: &Field<R>, z: usize, chunk: &mut [R], total: &mut f64) {
-    let moments: Planes<R, { pmoment::N }> = planes_around(grid, m, z);
-    let phis: Planes<R, 1> = planes_around(grid, phi, z);
+    let moments: Planes<R, { pmoment::N }> = Planes::around(grid, m, z);
+    let phis: Planes<R, 1> = Planes::around(grid, phi, z);
     let mut acc_plane = 0.0;
     for y in grid.fluid_range(1) {
         lanes_over!(R, grid.fluid_range(0), |x, W| {

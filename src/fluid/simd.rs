@@ -1,7 +1,7 @@
 //! The SIMD plumbing of the fluid kernels: parallel planes, the run-time AVX2 dispatch,
 //! lane loops and unchecked loads and stores. Nothing here knows the scheme.
 
-use crate::grid::Field;
+use crate::grid::{Field, Grid};
 use crate::real::Real;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -130,6 +130,14 @@ impl<R: Real, const K: usize> Planes<R, K> {
     pub(crate) fn new(planes: [&[R]; 3], first: usize, stride: usize, nx: usize) -> Self {
         let base = planes.map(|p| std::array::from_fn(|k| p.as_ptr().wrapping_add(first + k * stride)));
         Planes { base, nx: nx as isize }
+    }
+
+    /// Planes `z − 1`, `z`, `z + 1` of field `f`, its components from the first.
+    #[inline(always)]
+    pub(crate) fn around(grid: &Grid, f: &Field<R>, z: usize) -> Self {
+        let stride = f.plane_stride();
+        let planes = std::array::from_fn(|d| &f.data[(z + d - 1) * stride..(z + d) * stride]);
+        Planes::new(planes, 0, grid.plane(), grid.np[0])
     }
 
     /// `W` consecutive values of component `k` at `x + c`, from the node at in-plane
