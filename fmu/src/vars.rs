@@ -293,7 +293,9 @@ const PARAMETERS_AND_INPUTS: &[Var] = &[
         name: INPUTS[1].name,
         causality: Input,
         variability: Continuous,
-        start: Start::Real(0.0),
+        // The nominal drive: a pipe scene flows unless told otherwise (in shear the input
+        // has no effect; a periodic scene's nominal pressure drop is its `pressure_drop` key).
+        start: Start::Real(1.0),
         unit: None,
         default_rule: Never,
         scene_key: None,

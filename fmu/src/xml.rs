@@ -197,9 +197,9 @@ pub fn documentation() -> String {
          <li>A parameter at its \"default\" value (0, an empty string, or a negative value for C_a, C_A, C_V, where 0 means \
          no such spring) is left out of the scene, and the scene's own default applies.</li>\
          <li>Lx, Ly, Lz give the domain together: all three, or all three 0 for the scene's default.</li>\
-         <li>The inputs are ratios of the scene's nominal drive. Their start values (wall_velocity = 1, pressure_drop = 0) \
-         make the shear scene run at its nominal drive; <b>a pipe scene needs pressure_drop = 1</b> for its nominal drive \
-         (with 0 the fluid stays at rest). wall_velocity has no effect in the pipe, pressure_drop none in shear.</li>\
+         <li>The inputs are ratios of the scene's nominal drive. Their start values (wall_velocity = 1, pressure_drop = 1) \
+         run every scene at its nominal drive, as the CLI and Python do; set pressure_drop = 0 to keep a pipe's fluid at rest. \
+         wall_velocity has no effect in the pipe, pressure_drop none in shear.</li>\
          <li>Invalid parameters are reported by fmi2ExitInitializationMode (fmi2Error, with a message naming the \
          parameter and its range); a blow-up makes fmi2DoStep return fmi2Error with the watchdog's reason, and \
          every later step is refused.</li>\

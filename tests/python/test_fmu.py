@@ -170,7 +170,7 @@ def test_fmpy_validate_passes(fmu_path, md, unzipdir):
     assert [n for n in names if names[n].causality == "parameter"] == params
     assert [n for n in names if names[n].causality == "input"] == ["wall_velocity", "pressure_drop"]
     assert [n for n in names if names[n].causality == "output"] == OUTPUTS
-    assert names["wall_velocity"].start == "1" and names["pressure_drop"].start == "0"
+    assert names["wall_velocity"].start == "1" and names["pressure_drop"].start == "1"
     for n in ["scene", "shape", "trace_path"]:
         assert names[n].type == "String"
     for n in ["mesh_level", "Lx", "Ly", "Lz"]:
@@ -239,11 +239,12 @@ def test_pipe_pressure_drop_moves_the_capsule_downstream(fmu_path):
     """A pipe scene driven by the pressure_drop input: the centred capsule is carried downstream
     at the speed Faxen's law gives from the duct's analytic profile, U = u(0) + R^2/6 lap(u)."""
     pipe = dict(TINY, scene="pipe", Lz=16, Re=1.0, G=0.3, C_a=1.0)
-    # Control: pressure_drop keeps its start value 0 -> no flow, the capsule stays.
-    still = simulate_fmu(str(fmu_path), start_values=pipe, stop_time=0.2, output_interval=0.1, output=["centroid_x", "max_velocity"])
+    # Control: pressure_drop = 0 -> no flow, the capsule stays.
+    still = simulate_fmu(str(fmu_path), start_values=dict(pipe, pressure_drop=0.0), stop_time=0.2, output_interval=0.1, output=["centroid_x", "max_velocity"])
     assert np.all(still["max_velocity"] < 1e-12) and np.allclose(still["centroid_x"], 0.5, rtol=0, atol=1e-12)
 
-    r = simulate_fmu(str(fmu_path), start_values=dict(pipe, pressure_drop=1.0), stop_time=1.5, output_interval=0.25,
+    # The start value 1 is the nominal drive.
+    r = simulate_fmu(str(fmu_path), start_values=pipe, stop_time=1.5, output_interval=0.25,
                      output=["centroid_x", "centroid_y", "centroid_z"])
     t, cx = r["time"], r["centroid_x"]
     # Expected, from the scene's definitions only: t* = t u_mean / D with D = 2R, so over
