@@ -142,15 +142,6 @@ impl<R: Real> Field<R> {
         self.data[i] = v;
     }
 
-    /// Flat offsets from a node to its 15 lattice neighbours `x + c_i`.
-    pub fn neighbour_offsets(&self) -> [isize; crate::lattice::Q] {
-        let (sx, sy, sz) = (1isize, self.np[0] as isize, self.plane_stride() as isize);
-        std::array::from_fn(|i| {
-            let c = crate::lattice::C[i];
-            c[0] as isize * sx + c[1] as isize * sy + c[2] as isize * sz
-        })
-    }
-
     /// Unchecked read of component `c` at flat node index `at` (component 0 base).
     ///
     /// # Safety
