@@ -674,8 +674,9 @@ impl Scene {
     /// Bytes a simulation of this scene holds once it has stepped, as allocated by
     /// [`crate::Simulation`]: the flow and its next field (2 × 4 components of the padded
     /// `(nx+2)(ny+2)(nz+2)` nodes in the scene's `precision`); φ, its next field and its 10
-    /// moments (and μ(φ) when η ≠ 1) with the phase field; the sweep's rings (two slabs per
-    /// thread, each 5 planes of 6 strain components and 3 planes of 15 `g_i`); the wall node
+    /// moments (and μ(φ) when η ≠ 1) with the phase field; the sweep's scratch (two slabs per
+    /// thread, each [`crate::fluid::lks::SlabRings::values`]: 5 planes of 6 strain components,
+    /// 3 planes of 15 `g_i` and the rows of the shared differences); the wall node
     /// list; and with a body the spread force density (3 f64 per real node), the mesh and
     /// its reference, the particles' scratch and the node forces (8 per particle, twice).
     /// Computed from the scene alone, before anything is allocated.
@@ -686,7 +687,7 @@ impl Scene {
             Precision::F64 => 8,
         };
         let [px, py, pz] = g.np.map(|v| v as u64);
-        let (padded, plane) = (px * py * pz, px * py);
+        let padded = px * py * pz;
         let (nodes, fluid_nodes) = (g.nodes() as u64, g.fluid_nodes() as u64);
         let mut bytes = 2 * 4 * padded * real;
         if self.phase_field {
@@ -695,7 +696,8 @@ impl Scene {
         }
         let threads = self.threads.max(1) as u64;
         let slabs = pz.div_ceil(pz.div_ceil(2 * threads).max(1));
-        bytes += slabs * (5 * 6 + 3 * 15) * plane * real;
+        let per_slab = crate::fluid::lks::SlabRings::<f64>::values(px as usize, py as usize) as u64;
+        bytes += slabs * per_slab * real;
         bytes += 2 * 8 * pz + 24 * (nodes - fluid_nodes);
         if let Some(b) = &self.body {
             // Octahedron refined n times: 4·4ⁿ + 2 vertices, 8·4ⁿ triangles, 12·4ⁿ edges.

@@ -13,11 +13,12 @@
 //! `p` and `u` go through memory. Wall nodes are handled by [`super::boundary`], the SIMD
 //! plumbing by `super::simd`.
 
-use super::moments::{Viscosity, flow, local_moments, moment, post_collision, strain, strain_lanes, viscous_lanes};
+use super::gradient::{DivergenceRows, StrainRows};
+use super::moments::{Viscosity, flow, local_moments, moment, post_collision, strain, viscous_lanes};
 use super::simd::{LANES, Planes, lanes_over, simd, store};
 use super::{NodeForce, boundary};
 use crate::grid::{Boundary, ByPlane, Field, Grid, fill_plane_halo};
-use crate::lattice::{CF, E, Q};
+use crate::lattice::{CF, E, GRAD_SCALE, Q};
 use crate::real::Real;
 use rayon::prelude::*;
 
@@ -36,23 +37,8 @@ pub(crate) fn row_speeds<R: Real>(grid: &Grid, plane: usize, chunk: &[R], y: usi
     }
 }
 
-/// The watchdog's reduction over a finished plane: the largest `|u|²`, or NaN if any value
-/// is NaN. Branch-free, so it vectorises; where the maximum lies is found afterwards, in
-/// the one plane that holds it ([`locate_speed`]).
-#[inline(always)]
-fn plane_max_speed<R: Real>(grid: &Grid, plane: usize, chunk: &[R], out: &mut f64) {
-    let (mut best, mut nan) = (0.0f64, false);
-    for y in grid.fluid_range(1) {
-        row_speeds(grid, plane, chunk, y, |_, u2| {
-            best = if u2 > best { u2 } else { best };
-            nan |= u2.is_nan();
-        });
-    }
-    *out = if nan { f64::NAN } else { best };
-}
-
 /// Padded `(x, y)` of the first fluid node of a plane whose `|u|²` is `target` (or NaN when
-/// `target` is NaN): where [`plane_max_speed`] found its value.
+/// `target` is NaN): where [`stream_plane`] found its value.
 pub(crate) fn locate_speed<R: Real>(grid: &Grid, plane: usize, chunk: &[R], target: f64) -> [usize; 2] {
     for y in grid.fluid_range(1) {
         let mut found = None;
@@ -127,17 +113,30 @@ impl<R: Real> PlaneRing<R> {
 }
 
 /// The scratch of one slab of [`step_flow`]: five planes of the strain rate (the wall
-/// treatment reaches two planes inward) and three of `g_i^c`.
+/// treatment reaches two planes inward), three of `g_i^c`, and the rows of the shared
+/// differences ([`super::gradient`]).
 #[derive(Clone, Debug, Default)]
 pub struct SlabRings<R> {
     strain: PlaneRing<R>,
     post: PlaneRing<R>,
+    strain_rows: StrainRows<R>,
+    div_rows: DivergenceRows<R>,
 }
 
 impl<R: Real> SlabRings<R> {
     /// Rings for planes of `grid`.
     pub fn new(grid: &Grid) -> Self {
-        SlabRings { strain: PlaneRing::new(grid, strain::N, 5), post: PlaneRing::new(grid, Q, 3) }
+        SlabRings {
+            strain: PlaneRing::new(grid, strain::N, 5),
+            post: PlaneRing::new(grid, Q, 3),
+            strain_rows: StrainRows::new(grid),
+            div_rows: DivergenceRows::new(grid),
+        }
+    }
+
+    /// Values one slab's scratch holds for planes of `nx × ny` padded nodes.
+    pub const fn values(nx: usize, ny: usize) -> usize {
+        (5 * strain::N + 3 * Q) * nx * ny + StrainRows::<R>::values(nx) + DivergenceRows::<R>::values(nx)
     }
 }
 
@@ -200,9 +199,7 @@ pub fn step_flow<R: Real, V: Viscosity<R>>(
             if !own.is_empty() {
                 kernel.slab(rings, own.start as isize..own.end as isize, |z, plane_out| {
                     let at = (z - first) * stride;
-                    plane_out(&mut chunk[at..at + stride]);
-                    let out = &mut pmax[z - first];
-                    simd!(plane_max_speed(grid, grid.plane(), &chunk[at..at + stride], out));
+                    plane_out(&mut chunk[at..at + stride], &mut pmax[z - first]);
                 });
             }
         });
@@ -215,41 +212,43 @@ struct FlowKernel<'a, R, V> {
 
 impl<R: Real, V: Viscosity<R>> FlowKernel<'_, R, V> {
     /// Runs one slab: fluid planes `own`, each handed to `emit(z, write)` where `write`
-    /// gathers plane `z` into the chunk `emit` gives it. Before `g_i^c` of plane `v` is
-    /// computed the strain ring holds `v − 2 ..= v + 2`.
+    /// gathers plane `z` into the chunk `emit` gives it, and the plane's largest `|u|²` into
+    /// the `f64` it gives. Before `g_i^c` of plane `v` is computed the strain ring holds
+    /// `v − 2 ..= v + 2`.
     fn slab(
         &self,
         rings: &mut SlabRings<R>,
         own: std::ops::Range<isize>,
-        mut emit: impl FnMut(usize, &mut dyn FnMut(&mut [R])),
+        mut emit: impl FnMut(usize, &mut dyn FnMut(&mut [R], &mut f64)),
     ) {
         let grid = self.inputs.grid;
         for v in own.start - 3..=own.start + 1 {
-            self.fill_strain(&mut rings.strain, v);
+            self.fill_strain(rings, v);
         }
         self.fill_post(rings, own.start - 1);
-        self.fill_strain(&mut rings.strain, own.start + 2);
+        self.fill_strain(rings, own.start + 2);
         self.fill_post(rings, own.start);
         for z in own {
-            self.fill_strain(&mut rings.strain, z + 3);
+            self.fill_strain(rings, z + 3);
             self.fill_post(rings, z + 1);
             let around = rings.post.around(z);
-            emit(z as usize, &mut |plane_out| simd!(stream_plane(grid, around, plane_out)));
+            emit(z as usize, &mut |plane_out, max| simd!(stream_plane(grid, around, plane_out, max)));
         }
     }
 
     /// Fills plane `v` of the strain ring: the bulk stencil, the wall nodes, the halo.
     /// Behind a wall (`v` outside the real planes of a walled `z`) nothing reads the plane,
     /// so it is skipped; on a wall plane every node is a wall node, so the bulk is skipped.
-    fn fill_strain(&self, ring: &mut PlaneRing<R>, v: isize) {
+    fn fill_strain(&self, rings: &mut SlabRings<R>, v: isize) {
         let c = self.inputs;
         if behind_wall(c.grid, v) {
             return;
         }
         let z = image(c.grid, v);
-        let slot = ring.plane_mut(v);
+        let slot = rings.strain.plane_mut(v);
         if !all_wall(c.grid, z) {
-            simd!(strain_plane(c.grid, c.flow, z, slot));
+            let rows = &mut rings.strain_rows;
+            simd!(strain_plane(c.grid, c.flow, z, rows, slot));
         }
         let plane = c.grid.plane();
         for &node in c.walls.plane(z) {
@@ -270,7 +269,8 @@ impl<R: Real, V: Viscosity<R>> FlowKernel<'_, R, V> {
         let strain_around = rings.strain.around(v);
         let slot = rings.post.plane_mut(v);
         if !all_wall(grid, z) {
-            simd!(collide_plane(self, strain_around, z, slot));
+            let rows = &mut rings.div_rows;
+            simd!(collide_plane(self, strain_around, z, rows, slot));
         }
         self.walls(&rings.strain, v, z, slot);
         self.forces(z, slot);
@@ -312,29 +312,7 @@ impl<R: Real, V: Viscosity<R>> FlowKernel<'_, R, V> {
         }
     }
 
-    /// The moments at the `W` bulk nodes from in-plane offset `o`, with the viscous term and
-    /// the uniform body force; `reads` are the planes around them ([`BulkReads`]).
-    ///
-    /// # Safety
-    /// The `W` nodes are real nodes.
-    #[inline(always)]
-    unsafe fn bulk_moments<const W: usize>(&self, reads: &BulkReads<R>, o: usize) -> [[R; W]; moment::N] {
-        let c = self.inputs;
-        // SAFETY (all reads): real nodes and their neighbours, real or halo nodes.
-        let div = unsafe { viscous_lanes::<R, V, W>(&reads.strain, &reads.mu, c.mu, o) };
-        let p = unsafe { reads.flow.at::<W>([0; 3], flow::P, o) };
-        let u = std::array::from_fn(|a| unsafe { reads.flow.at::<W>([0; 3], flow::U + a, o) });
-        let s = std::array::from_fn(|k| unsafe { reads.strain.at::<W>([0; 3], k, o) });
-        let mut m = local_moments(p, u, s);
-        for a in 0..3 {
-            for l in 0..W {
-                m[moment::B + a][l] += div[a][l] + c.body_force[a];
-            }
-        }
-        m
-    }
-
-    /// The reads of [`Self::bulk_moments`] around padded plane `z`.
+    /// The reads of [`BulkReads::moments`] around padded plane `z`.
     fn bulk_reads(&self, strain_around: [&[R]; 3], z: usize) -> BulkReads<R> {
         let (grid, flow) = (self.inputs.grid, self.inputs.flow);
         let (plane, nx) = (grid.plane(), grid.np[0]);
@@ -342,11 +320,16 @@ impl<R: Real, V: Viscosity<R>> FlowKernel<'_, R, V> {
             Some(f) => Planes::around(grid, f, z),
             None => Planes::new([&[]; 3], 0, 0, nx),
         };
-        BulkReads { strain: Planes::new(strain_around, 0, plane, nx), mu, flow: Planes::around(grid, flow, z) }
+        BulkReads {
+            strain: Planes::new(strain_around, 0, plane, nx),
+            mu,
+            flow: Planes::around(grid, flow, z),
+            body_force: self.inputs.body_force,
+        }
     }
 }
 
-/// What [`FlowKernel::bulk_moments`] reads around one plane.
+/// What [`BulkReads::moments`] reads around one plane.
 struct BulkReads<R> {
     /// The strain rate.
     strain: Planes<R, { strain::N }>,
@@ -354,43 +337,80 @@ struct BulkReads<R> {
     mu: Planes<R, 1>,
     /// Pressure and velocity (the middle plane only).
     flow: Planes<R, { flow::N }>,
+    /// The uniform body force, a local copy (a store to the plane cannot change it).
+    body_force: [R; 3],
+}
+
+impl<R: Real> BulkReads<R> {
+    /// The moments at the `W` bulk nodes from in-plane offset `o`, with the viscous term
+    /// `div` and the uniform body force.
+    ///
+    /// # Safety
+    /// The `W` nodes are real nodes.
+    #[inline(always)]
+    unsafe fn moments<const W: usize>(&self, div: [[R; W]; 3], o: usize) -> [[R; W]; moment::N] {
+        // SAFETY (all reads): real nodes.
+        let p = unsafe { self.flow.at::<W>([0; 3], flow::P, o) };
+        let u = std::array::from_fn(|a| unsafe { self.flow.at::<W>([0; 3], flow::U + a, o) });
+        let s = std::array::from_fn(|k| unsafe { self.strain.at::<W>([0; 3], k, o) });
+        let mut m = local_moments(p, u, s);
+        for a in 0..3 {
+            for l in 0..W {
+                m[moment::B + a][l] += div[a][l] + self.body_force[a];
+            }
+        }
+        m
+    }
 }
 
 /// The strain rate over every real node of padded plane `z` into a ring plane (wall nodes
 /// get garbage, overwritten by the wall treatment).
 #[inline(always)]
-fn strain_plane<R: Real>(grid: &Grid, flow: &Field<R>, z: usize, slot: &mut [R]) {
-    let plane = grid.plane();
-    let planes = Planes::around(grid, flow, z);
-    for y in grid.real_range(1) {
-        // SAFETY: every lane is a real node of plane z; the slot holds 6 components.
-        lanes_over!(R, grid.real_range(0), |x, W| {
-            let s = unsafe { strain_lanes::<R, W>(&planes, grid.in_plane(x, y)) };
-            for (k, v) in s.into_iter().enumerate() {
-                unsafe { store(slot, plane, k, grid.in_plane(x, y), v) };
-            }
-        });
-    }
+fn strain_plane<R: Real>(grid: &Grid, flow: &Field<R>, z: usize, rows: &mut StrainRows<R>, slot: &mut [R]) {
+    let stride = flow.plane_stride();
+    let planes = std::array::from_fn(|d| &flow.data[(z + d - 1) * stride..(z + d) * stride]);
+    rows.plane(grid, planes, flow::U, slot);
 }
 
 /// One plane of `g_i^c` over every real node of padded plane `z` (wall nodes get garbage,
-/// overwritten by [`FlowKernel::walls`]).
+/// overwritten by [`FlowKernel::walls`]). With one viscosity the viscous term comes from the
+/// shared differences of [`DivergenceRows`], row by row; with μ(φ), from the per-node
+/// stencil of [`viscous_lanes`].
 #[inline(always)]
 fn collide_plane<R: Real, V: Viscosity<R>>(
     kernel: &FlowKernel<'_, R, V>,
     strain_around: [&[R]; 3],
     z: usize,
+    rows: &mut DivergenceRows<R>,
     slot: &mut [R],
 ) {
     let grid = kernel.inputs.grid;
     let plane = grid.plane();
     let reads = kernel.bulk_reads(strain_around, z);
+    let scale = R::lit(GRAD_SCALE) * kernel.inputs.mu.at(0);
+    if V::UNIFORM {
+        rows.start(grid, strain_around);
+    }
+    let x0 = grid.real_range(0).start;
     for y in grid.real_range(1) {
-        // SAFETY: every lane is a real node of plane z; the slot holds Q components.
+        // The row's first offset, a local: a store through the plane chunk cannot change it.
+        let row = grid.in_plane(0, y);
+        let div_row: Option<[*const R; 3]> = if V::UNIFORM {
+            Some(rows.row(grid, strain_around, y, scale).each_ref().map(|d| d.as_ptr()))
+        } else {
+            None
+        };
+        // SAFETY: every lane is a real node of plane z; the slot holds Q components; the
+        // divergence rows hold the real nodes of the row.
         lanes_over!(R, grid.real_range(0), |x, W| {
-            let m = unsafe { kernel.bulk_moments::<W>(&reads, grid.in_plane(x, y)) };
+            let o = row + x;
+            let div: [[R; W]; 3] = match div_row {
+                Some(d) => std::array::from_fn(|a| std::array::from_fn(|l| unsafe { *d[a].add(x - x0 + l) })),
+                None => unsafe { viscous_lanes::<R, V, W>(&reads.strain, &reads.mu, kernel.inputs.mu, o) },
+            };
+            let m = unsafe { reads.moments::<W>(div, o) };
             for (i, v) in post_collision(&m).into_iter().enumerate() {
-                unsafe { store(slot, plane, i, grid.in_plane(x, y), v) };
+                unsafe { store(slot, plane, i, o, v) };
             }
         });
     }
@@ -398,14 +418,19 @@ fn collide_plane<R: Real, V: Viscosity<R>>(
 
 /// Streaming of one fluid plane as a gather, Eqs. (2.11), (2.13), (2.14):
 /// `p = (1/3) Σ_i g_i^c(x − c_i)`, `u = Σ_i c_i g_i^c(x − c_i)`, with `around` the ring
-/// slots of planes `z − 1`, `z`, `z + 1`.
+/// slots of planes `z − 1`, `z`, `z + 1`; and the watchdog's reduction, the plane's largest
+/// `|u|²` (in f64) into `max`, or NaN if any is NaN. Maximum and NaN flag are exact, so the
+/// lane a node falls in cannot change them.
 #[inline(always)]
-fn stream_plane<R: Real>(grid: &Grid, around: [&[R]; 3], out: &mut [R]) {
+fn stream_plane<R: Real>(grid: &Grid, around: [&[R]; 3], out: &mut [R], max: &mut f64) {
+    let mut speeds = MaxSpeed::default();
     let plane = grid.plane();
     let planes: Planes<R, Q> = Planes::new(around, 0, plane, grid.np[0]);
     for y in grid.fluid_range(1) {
+        // A local: a store through the plane chunk cannot change it, so it is not reloaded.
+        let row = grid.in_plane(0, y);
         lanes_over!(R, grid.fluid_range(0), |x, W| {
-            let o = grid.in_plane(x, y);
+            let o = row + x;
             let mut acc = [[R::zero(); W]; 4];
             crate::each_direction!(all, I => {
                 let c = crate::lattice::C[I];
@@ -430,5 +455,48 @@ fn stream_plane<R: Real>(grid: &Grid, around: [&[R]; 3], out: &mut [R]) {
                 unsafe { store(out, plane, c, o, lanes) };
             }
         });
+        let xs = grid.fluid_range(0);
+        let u = |a: usize| &out[(flow::U + a) * plane + row + xs.start..][..xs.len()];
+        speeds.row(u(0), u(1), u(2));
+    }
+    *max = speeds.value();
+}
+
+/// The watchdog's reduction: the largest `|u|²` (in f64) of the rows given, or NaN if any is
+/// NaN, in four lanes. Maximum and NaN flag are exact, so the lane a node falls in cannot
+/// change the result.
+#[derive(Default)]
+struct MaxSpeed {
+    best: [f64; 4],
+    nan: [bool; 4],
+}
+
+impl MaxSpeed {
+    /// Takes in one finished row of `u`, while it is in cache.
+    #[inline(always)]
+    fn row<R: Real>(&mut self, ux: &[R], uy: &[R], uz: &[R]) {
+        let n = ux.len();
+        let (uy, uz) = (&uy[..n], &uz[..n]);
+        let body = n - n % 4;
+        for ((a, b), c) in ux[..body].chunks_exact(4).zip(uy[..body].chunks_exact(4)).zip(uz[..body].chunks_exact(4)) {
+            for l in 0..4 {
+                self.take(l, a[l], b[l], c[l]);
+            }
+        }
+        for i in body..n {
+            self.take(0, ux[i], uy[i], uz[i]);
+        }
+    }
+
+    #[inline(always)]
+    fn take<R: Real>(&mut self, l: usize, a: R, b: R, c: R) {
+        let [a, b, c] = [a.wide(), b.wide(), c.wide()];
+        let u2 = a * a + b * b + c * c;
+        self.best[l] = if u2 > self.best[l] { u2 } else { self.best[l] };
+        self.nan[l] |= u2.is_nan();
+    }
+
+    fn value(&self) -> f64 {
+        if self.nan.contains(&true) { f64::NAN } else { self.best.into_iter().fold(0.0, f64::max) }
     }
 }

@@ -12,6 +12,7 @@
 
 pub mod boundary;
 pub mod dispersion;
+pub mod gradient;
 pub mod lks;
 pub mod moments;
 pub mod phase;

@@ -9,7 +9,9 @@
 //! ```
 //!
 //! and `g_i^c` itself, each for `W` nodes at a time. Where these run and what streams them
-//! is [`super::lks`]; the wall nodes' versions are in [`super::boundary`].
+//! is [`super::lks`]; the strain rate and, with one viscosity, the viscous term of the bulk
+//! come from the shared differences of [`super::gradient`]; the wall nodes' versions are in
+//! [`super::boundary`].
 
 use super::simd::Planes;
 use crate::grid::Field;
@@ -87,44 +89,6 @@ impl<R: Real> Viscosity<R> for PerNode<'_, R> {
     fn field(&self) -> Option<&Field<R>> {
         Some(self.0)
     }
-}
-
-/// `S_αβ = ∂_β u_α + ∂_α u_β` (Eq. 2.20) at the `W` nodes from in-plane offset `o` of the
-/// middle plane of `flow` (the flow planes around them), in the order of [`strain::SYM`].
-///
-/// # Safety
-/// The `W` nodes are real nodes.
-#[inline(always)]
-#[expect(
-    clippy::needless_range_loop,
-    reason = "a, b index the axes of fixed 3x3 stencils that the compiler unrolls; iterators would hide the tensor indices"
-)]
-pub(crate) unsafe fn strain_lanes<R: Real, const W: usize>(flow: &Planes<R, { flow::N }>, o: usize) -> [[R; W]; 6] {
-    // du[α][β] = 10 ∂_β u_α
-    let mut du = [[[R::zero(); W]; 3]; 3];
-    crate::each_direction!(moving, I => {
-        for a in 0..3 {
-            // SAFETY: neighbours of real nodes are real or halo nodes.
-            let v = unsafe { flow.at::<W>(crate::lattice::C[I], flow::U + a, o) };
-            for b in 0..3 {
-                if CF[I][b] != 0.0 {
-                    for l in 0..W {
-                        du[a][b][l] += R::lit(CF[I][b]) * v[l];
-                    }
-                }
-            }
-        }
-    });
-    let g = R::lit(GRAD_SCALE);
-    let mut s = [[R::zero(); W]; 6];
-    for a in 0..3 {
-        for b in a..3 {
-            for l in 0..W {
-                s[strain::at(a, b)][l] = g * (du[a][b][l] + du[b][a][l]);
-            }
-        }
-    }
-    s
 }
 
 /// The local part of the moments at `W` nodes: `A`, `C` and `u` (the `B` before viscosity

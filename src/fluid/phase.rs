@@ -135,8 +135,10 @@ fn phase_moments_plane<R: Real>(grid: &Grid, eos: &Eos, phi: &Field<R>, flow_f: 
     let phis: Planes<R, 1> = Planes::around(grid, phi, z);
     let flows: Planes<R, { flow::N }> = Planes::around(grid, flow_f, z);
     for y in grid.real_range(1) {
+        // A local: a store through the plane chunk cannot change it, so it is not reloaded.
+        let row = grid.in_plane(0, y);
         lanes_over!(R, grid.real_range(0), |x, W| {
-            let o = grid.in_plane(x, y);
+            let o = row + x;
             // SAFETY: real nodes and their halo neighbours.
             let p = unsafe { phis.at::<W>([0; 3], 0, o) };
             let mut grad = [[R::zero(); W]; 3];
@@ -245,8 +247,10 @@ fn phase_gather_plane<R: Real>(grid: &Grid, m: &Field<R>, phi: &Field<R>, z: usi
     let phis: Planes<R, 1> = Planes::around(grid, phi, z);
     let mut acc_plane = 0.0;
     for y in grid.fluid_range(1) {
+        // A local: a store through the plane chunk cannot change it, so it is not reloaded.
+        let row = grid.in_plane(0, y);
         lanes_over!(R, grid.fluid_range(0), |x, W| {
-            let o = grid.in_plane(x, y);
+            let o = row + x;
             // SAFETY: fluid nodes; x − c_i is a real or halo node.
             let mut v = unsafe { phis.at::<W>([0; 3], 0, o) };
             crate::each_direction!(all, I => {
