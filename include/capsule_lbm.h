@@ -49,9 +49,11 @@
  existing function, type or status number changes; the minor when functions are added.
  A host built against this header works with a library whose `capsule_abi_version()` has
  the same major number and a minor number at least this one's. 65536 is version 1.0;
- 1.1 (65537) adds `capsule_output_count`, `capsule_output_name` and `capsule_get_output`.
+ 1.1 (65537) adds `capsule_output_count`, `capsule_output_name` and `capsule_get_output`;
+ 1.2 (65538) adds `capsule_cancel`, `capsule_last_error_length` and the statuses
+ `CAPSULE_STATUS_CANCELLED` and `CAPSULE_STATUS_OUT_OF_MEMORY`.
  */
-#define CAPSULE_ABI_VERSION 65537
+#define CAPSULE_ABI_VERSION 65538
 
 /*
  Status returned by every `capsule_*` function that returns `int32_t`.
@@ -59,7 +61,7 @@
  `CAPSULE_STATUS_OK` (0) is success; every failure is negative, and the message of the
  failed call is then available from `capsule_last_error` (or, for `capsule_init`, in its
  `err` buffer). The numbers are stable across versions of the library; new codes may be
- added (below -6), so a host should treat any unknown negative value as a failure.
+ added (below -8), so a host should treat any unknown negative value as a failure.
  `capsule_status_str` gives a short static description of each code.
  */
 enum CapsuleStatus
@@ -101,6 +103,16 @@ enum CapsuleStatus
      unusable: every later call on it returns this status; free it.
      */
     CAPSULE_STATUS_PANIC = -6,
+    /*
+     The call was stopped by `capsule_cancel` before its next lattice step; the steps done
+     are kept, the time matches them, and the instance goes on normally.
+     */
+    CAPSULE_STATUS_CANCELLED = -7,
+    /*
+     Memory for the scene's arrays could not be allocated (the allocation failed; nothing
+     was aborted). The scene passed its memory estimate: shrink it or free memory.
+     */
+    CAPSULE_STATUS_OUT_OF_MEMORY = -8,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L
@@ -133,6 +145,9 @@ typedef int32_t CapsuleStatus;
  parameters are written only on success. A blown-up instance refuses every further step
  with `CAPSULE_STATUS_UNSTABLE` (getters still return the last good values, never NaN)
  until it is freed.
+
+ **Cancelling.** `capsule_cancel` is the one function that may be called on an instance
+ from another thread while a call on it runs.
  */
 typedef struct CapsuleSim CapsuleSim;
 
@@ -169,8 +184,9 @@ const char *capsule_status_str(int32_t status);
  for every message in practice.
 
  Statuses: `CAPSULE_STATUS_NULL_ARGUMENT` (`out` is NULL), `CAPSULE_STATUS_INVALID_ARGUMENT`
- (malformed JSON, unknown key, value out of range, not UTF-8), `CAPSULE_STATUS_PANIC`
- (including failure to start the worker threads).
+ (malformed JSON, unknown key, value out of range, not UTF-8, a memory estimate above the
+ limit), `CAPSULE_STATUS_OUT_OF_MEMORY` (an allocation failed although the estimate fit),
+ `CAPSULE_STATUS_PANIC` (including failure to start the worker threads).
 
  # Safety
  `scene_json` is NULL or a NUL-terminated string; `out` is NULL or writable; `err` is
@@ -219,12 +235,30 @@ int32_t capsule_set_pressure_drop(CapsuleSim *sim, double ratio);
  that implies more than 1e9 lattice steps: nothing runs),
  `CAPSULE_STATUS_UNSTABLE` (the run blew up now or earlier: the message gives the step,
  the place and the likely cause; the instance refuses further steps until freed),
- `CAPSULE_STATUS_IO` (an open trace could not be written; the simulation itself advanced).
+ `CAPSULE_STATUS_IO` (an open trace could not be written; the simulation itself advanced),
+ `CAPSULE_STATUS_CANCELLED` (stopped by `capsule_cancel` from another thread; the time is
+ that of the steps done and the instance goes on normally).
 
  # Safety
  `sim` is NULL or a live instance used by this thread only.
  */
 int32_t capsule_do_step(CapsuleSim *sim, double dt);
+
+/*
+ Stops the call running on `sim` in another thread (`capsule_do_step`, `capsule_run_steps`)
+ before its next lattice step: that call returns `CAPSULE_STATUS_CANCELLED` with the steps
+ done so far kept and the time set to match them (`capsule_get_time`, `capsule_get_steps`),
+ and the instance goes on normally: a later `capsule_do_step` runs. A cancel while no call
+ runs has no effect (each call starts uncancelled). Returns at once, without waiting for
+ the running call to stop. This is the one function that may be called on an instance from
+ another thread while a call on it runs.
+
+ Statuses: `CAPSULE_STATUS_NULL_ARGUMENT` for a NULL `sim`.
+
+ # Safety
+ `sim` is NULL or a live instance (not being freed).
+ */
+int32_t capsule_cancel(const CapsuleSim *sim);
 
 /*
  Runs `n` lattice steps (t* advances by `n / steps_per_time`, see
@@ -389,6 +423,17 @@ int32_t capsule_sample_velocity(const CapsuleSim *sim, const double *xyz, double
  `sim` is NULL or a live instance.
  */
 const char *capsule_last_error(const CapsuleSim *sim);
+
+/*
+ Writes to `len` the length in bytes of the message `capsule_last_error` returns now
+ (without its terminating NUL; 0 before any failure), like `strlen` of it: a buffer of
+ `len + 1` bytes holds the whole message. Does not change the message.
+ Statuses: `CAPSULE_STATUS_NULL_ARGUMENT` for a NULL `sim` or `len`.
+
+ # Safety
+ `sim` is NULL or a live instance; `len` is NULL or writable.
+ */
+int32_t capsule_last_error_length(const CapsuleSim *sim, size_t *len);
 
 /*
  Size in bytes of the instance's full state as `capsule_state_save` writes it now. The size

@@ -338,6 +338,16 @@ pub const MEMORY_LIMIT_ENV: &str = "CAPSULE_LBM_MEMORY_LIMIT_MIB";
 pub const FALLBACK_MEMORY_LIMIT: u64 = 8 << 30;
 
 const MIB: u64 = 1 << 20;
+/// An allowance for a trace writer's own buffers, zstd's compression context (allocated
+/// in C, so not measured by `tests/scene_memory.rs`) and the chunk (see
+/// [`Scene::trace_memory_estimate`]).
+pub const TRACE_WRITER_BYTES: u64 = 4 * MIB;
+/// Bytes per node of the traced plane y = L_y/2 while a `/slice` message is built (64
+/// measured at the peak for a 96×4×96 periodic scene, tests/scene_memory.rs).
+pub const TRACE_SLICE_BYTES_PER_NODE: u64 = 80;
+/// Bytes per membrane vertex while a `/membrane` message is built (2923 measured at the
+/// peak for mesh level 5, tests/scene_memory.rs).
+pub const TRACE_MESH_BYTES_PER_VERTEX: u64 = 3072;
 
 /// The most memory a scene may need ([`Scene::memory_estimate`]) and where that number comes
 /// from, for messages.
@@ -657,7 +667,7 @@ impl Scene {
             threads,
             precision,
         };
-        let need = scene.memory_estimate();
+        let need = scene.memory_estimate() + scene.trace_memory_estimate();
         if need > limit.bytes {
             return Err(Error::invalid(format!(
                 "the scene needs an estimated {} ({} MiB) of memory, above the limit of {} ({}); \
@@ -676,9 +686,10 @@ impl Scene {
     /// `(nx+2)(ny+2)(nz+2)` nodes in the scene's `precision`); φ, its next field and its 10
     /// moments (and μ(φ) when η ≠ 1) with the phase field; the sweep's rings (two slabs per
     /// thread, each 5 planes of 6 strain components and 3 planes of 15 `g_i`); the wall node
-    /// list; and with a body the spread force density (3 f64 per real node), the mesh and
-    /// its reference, the particles' scratch and the node forces (8 per particle, twice).
-    /// Computed from the scene alone, before anything is allocated.
+    /// list; and with a body the spread force density (3 f64 per real node), the mesh and its
+    /// reference, the particles' scratch and the node forces (8 per particle, twice).
+    /// Computed from the scene alone, before anything is allocated. The limit check adds
+    /// [`Scene::trace_memory_estimate`], as a trace may be opened later.
     pub fn memory_estimate(&self) -> u64 {
         let g = &self.grid;
         let real = match self.precision {
@@ -693,8 +704,7 @@ impl Scene {
             let viscosity = u64::from(self.viscosity_ratio != 1.0);
             bytes += (1 + 1 + 10 + viscosity) * padded * real;
         }
-        let threads = self.threads.max(1) as u64;
-        let slabs = pz.div_ceil(pz.div_ceil(2 * threads).max(1));
+        let slabs = crate::fluid::lks::slab_count(g.np[2], self.threads) as u64;
         bytes += slabs * (5 * 6 + 3 * 15) * plane * real;
         bytes += 2 * 8 * pz + 24 * (nodes - fluid_nodes);
         if let Some(b) = &self.body {
@@ -710,6 +720,18 @@ impl Scene {
             bytes += 24 * nodes + per_vertex * v + (12 + 12 + 8) * t + (8 + 8) * e;
         }
         bytes
+    }
+
+    /// Most bytes an open trace of this scene holds at once beyond the simulation: the
+    /// writer's chunk and compression buffers ([`TRACE_WRITER_BYTES`]), a `/slice` message
+    /// (about [`TRACE_SLICE_BYTES_PER_NODE`] per node of the plane y = L_y/2, in its copies)
+    /// and a `/membrane` message (about [`TRACE_MESH_BYTES_PER_VERTEX`] per vertex).
+    pub fn trace_memory_estimate(&self) -> u64 {
+        let g = &self.grid;
+        let vertices = self.body.as_ref().map_or(0, |b| 4 * 4u64.pow(b.mesh_level.min(15)) + 2);
+        TRACE_WRITER_BYTES
+            + TRACE_SLICE_BYTES_PER_NODE * (g.n[0] * g.n[2]) as u64
+            + TRACE_MESH_BYTES_PER_VERTEX * vertices
     }
 
     /// The body's moduli, size and place.

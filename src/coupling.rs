@@ -105,9 +105,10 @@ pub struct ForceDensity {
 }
 
 impl ForceDensity {
-    /// All zero on `grid`'s real nodes.
-    pub fn new(grid: &Grid) -> Self {
-        ForceDensity { n: grid.n, values: vec![[0.0; 3]; grid.nodes()], touched: Vec::new() }
+    /// All zero on `grid`'s real nodes, or an out-of-memory error.
+    pub fn new(grid: &Grid) -> crate::error::Result<Self> {
+        let values = crate::error::try_filled(grid.nodes(), [0.0; 3], "the spread force density")?;
+        Ok(ForceDensity { n: grid.n, values, touched: Vec::new() })
     }
 
     fn flat(&self, node: &[usize; 3]) -> usize {

@@ -26,12 +26,25 @@ pub enum ErrorKind {
     Io,
     /// A bug: a panic caught at a boundary.
     Internal,
+    /// Memory for the scene's arrays could not be allocated (the allocation failed; the
+    /// process goes on).
+    OutOfMemory,
+    /// A running call was stopped by [`crate::sim::CancelHandle::cancel`] or a front end's
+    /// interrupt at a step boundary; the simulation is consistent and may go on.
+    Cancelled,
 }
 
 impl ErrorKind {
     /// Every kind, for front ends that map each to a code of their own.
-    pub const ALL: [ErrorKind; 5] =
-        [ErrorKind::InvalidInput, ErrorKind::Unstable, ErrorKind::WrongState, ErrorKind::Io, ErrorKind::Internal];
+    pub const ALL: [ErrorKind; 7] = [
+        ErrorKind::InvalidInput,
+        ErrorKind::Unstable,
+        ErrorKind::WrongState,
+        ErrorKind::Io,
+        ErrorKind::Internal,
+        ErrorKind::OutOfMemory,
+        ErrorKind::Cancelled,
+    ];
 }
 
 /// An error with its kind and a message for a person.
@@ -85,6 +98,45 @@ impl From<std::io::Error> for Error {
 /// Result with the crate's [`Error`].
 pub type Result<T> = std::result::Result<T, Error>;
 
+/// Reserves room for `additional` more elements in `v` with `try_reserve_exact`: a failed
+/// allocation is an [`ErrorKind::OutOfMemory`] error naming `what` and the bytes, never an
+/// abort. Every large array of the crate (fields, rings, the force density, wall lists,
+/// membrane scratch, trace slices, snapshots) is allocated through this function.
+pub fn try_reserve<T>(v: &mut Vec<T>, additional: usize, what: &str) -> Result<()> {
+    v.try_reserve_exact(additional).map_err(|_| {
+        let bytes = (additional as f64) * std::mem::size_of::<T>() as f64;
+        Error::new(
+            ErrorKind::OutOfMemory,
+            format!(
+                "out of memory: {} bytes for {what} could not be allocated; shrink `domain` or `radius`, \
+                 or lower `memory_limit_mib` so that such scenes are refused up front",
+                short(bytes)
+            ),
+        )
+    })
+}
+
+/// An empty vector with room for exactly `n` elements (see [`try_reserve`]).
+pub fn try_with_capacity<T>(n: usize, what: &str) -> Result<Vec<T>> {
+    let mut v = Vec::new();
+    try_reserve(&mut v, n, what)?;
+    Ok(v)
+}
+
+/// `n` copies of `value` (see [`try_reserve`]).
+pub fn try_filled<T: Clone>(n: usize, value: T, what: &str) -> Result<Vec<T>> {
+    let mut v = try_with_capacity(n, what)?;
+    v.resize(n, value);
+    Ok(v)
+}
+
+/// A copy of `s` (see [`try_reserve`]).
+pub fn try_copy<T: Clone>(s: &[T], what: &str) -> Result<Vec<T>> {
+    let mut v = try_with_capacity(s.len(), what)?;
+    v.extend_from_slice(s);
+    Ok(v)
+}
+
 #[cfg(test)]
 mod tests {
     use super::ErrorKind;
@@ -97,6 +149,8 @@ mod tests {
             ErrorKind::WrongState => 2,
             ErrorKind::Io => 3,
             ErrorKind::Internal => 4,
+            ErrorKind::OutOfMemory => 5,
+            ErrorKind::Cancelled => 6,
         }
     }
 
@@ -123,7 +177,18 @@ mod tests {
     }
 
     #[test]
+    fn a_failed_reservation_is_an_error_naming_what() {
+        let mut v: Vec<u64> = Vec::new();
+        let e = super::try_reserve(&mut v, usize::MAX / 16, "the test array").unwrap_err();
+        assert_eq!(e.kind(), ErrorKind::OutOfMemory);
+        assert!(e.message().starts_with("out of memory: 9.22337e18 bytes for the test array"), "{e}");
+        assert!(e.message().len() <= 256, "{e}");
+        assert_eq!(super::try_filled(3, 7u8, "x").unwrap(), [7, 7, 7]);
+        assert_eq!(super::try_copy(&[1, 2], "x").unwrap(), [1, 2]);
+    }
+
+    #[test]
     fn all_lists_every_kind_once() {
-        assert_eq!(ErrorKind::ALL.map(position), [0, 1, 2, 3, 4]);
+        assert_eq!(ErrorKind::ALL.map(position), [0, 1, 2, 3, 4, 5, 6]);
     }
 }

@@ -107,10 +107,15 @@ pub struct Field<R> {
 }
 
 impl<R: Real> Field<R> {
-    /// A field of zeros.
+    /// A field of zeros; panics when it cannot be allocated (see [`Field::try_zeros`]).
     pub fn zeros(grid: &Grid, ncomp: usize) -> Self {
+        Self::try_zeros(grid, ncomp, "a field").unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    /// A field of zeros, or an out-of-memory error naming `what`.
+    pub fn try_zeros(grid: &Grid, ncomp: usize, what: &str) -> crate::error::Result<Self> {
         let len = grid.np[2] * ncomp * grid.plane();
-        Field { ncomp, np: grid.np, data: vec![R::zero(); len] }
+        Ok(Field { ncomp, np: grid.np, data: crate::error::try_filled(len, R::zero(), what)? })
     }
 
     /// Size of one padded component block (`nx_p × ny_p`).
@@ -215,6 +220,14 @@ impl<T> Default for ByPlane<T> {
 }
 
 impl<T: Copy> ByPlane<T> {
+    /// Reserves room to regroup `items` items over `planes` planes without allocating.
+    pub fn try_reserve(&mut self, planes: usize, items: usize, what: &str) -> crate::error::Result<()> {
+        use crate::error::try_reserve;
+        try_reserve(&mut self.start, planes + 1, what)?;
+        try_reserve(&mut self.cursor, planes + 1, what)?;
+        try_reserve(&mut self.items, items, what)
+    }
+
     /// Regroups `items` over `planes` padded planes, with `z_of` giving each item's plane.
     /// Reuses the buffers, so a steady stream of calls does not allocate.
     pub fn regroup(&mut self, planes: usize, items: &[T], z_of: impl Fn(&T) -> usize) {

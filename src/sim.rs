@@ -17,14 +17,41 @@
 
 use crate::config::{BodySpec, CouplingVelocity, Scene, SceneConfig, SceneKind, ShapeKind};
 use crate::coupling;
-use crate::error::{Error, ErrorKind, Result, short};
+use crate::error::{Error, ErrorKind, Result, short, try_filled, try_with_capacity};
 use crate::fluid::{FluidParams, FluidState, NodeForce, StepReport, Values, with_fluid};
 use crate::limits::MAX_STEPS_PER_CALL;
 use crate::membrane::{Membrane, Mesh, Moduli, Shape, WatchLimits, measure};
 use crate::watchdog;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
+
+/// Stops a running [`Simulation::advance`], `advance_to` or `run_steps` call of its simulation
+/// from any thread: the call returns an [`ErrorKind::Cancelled`] error before its next
+/// lattice step, with the steps done so far kept and the time set to match them. A cancel
+/// while no call runs has no effect: each call starts uncancelled.
+#[derive(Clone, Debug, Default)]
+pub struct CancelHandle(Arc<AtomicBool>);
+
+impl CancelHandle {
+    /// Asks the running call to stop at its next step boundary.
+    pub fn cancel(&self) {
+        self.0.store(true, Ordering::Relaxed);
+    }
+
+    fn is_cancelled(&self) -> bool {
+        self.0.load(Ordering::Relaxed)
+    }
+
+    fn reset(&self) {
+        self.0.store(false, Ordering::Relaxed);
+    }
+}
+
+/// Least wall-clock time between two calls of the `poll` of [`Simulation::advance_polling`].
+pub const POLL_INTERVAL: Duration = Duration::from_millis(20);
 
 /// What a front end reads after each step.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -164,6 +191,7 @@ pub struct Simulation {
     counters: Counters,
     recorder: Option<Box<dyn Recorder>>,
     workers: Workers,
+    cancel: CancelHandle,
 }
 
 impl Drop for Simulation {
@@ -218,14 +246,14 @@ impl Simulation {
 
     fn build(scene: Scene) -> Result<Self> {
         let workers = Workers::new(scene.threads)?;
-        let body = scene.body.as_ref().map(|b| make_body(b, &scene.grid, scene.nu));
+        let body = scene.body.as_ref().map(|b| make_body(b, &scene.grid, scene.nu)).transpose()?;
         let phi0 = initial_phase(&scene, body.as_ref().map(|b| &b.membrane));
         let params = FluidParams {
             viscosity_ratio: scene.viscosity_ratio,
             phase_field: scene.phase_field,
             ..FluidParams::with_viscosity(scene.nu)
         };
-        let mut fluid = FluidState::new(scene.precision, scene.grid.clone(), params, phi0);
+        let mut fluid = FluidState::new(scene.precision, scene.grid.clone(), params, phi0, scene.threads)?;
         let u0 = scene.initial_velocity;
         if u0 != [0.0; 3] {
             fluid.set_velocity(|_| u0);
@@ -242,6 +270,7 @@ impl Simulation {
             counters: Counters::default(),
             recorder: None,
             workers,
+            cancel: CancelHandle::default(),
         };
         sim.spread_forces();
         sim.measure(None);
@@ -344,12 +373,24 @@ impl Simulation {
     /// Advances the scene time by `dt` (t* units), running whole lattice steps; refuses a
     /// `dt` that implies more than [`MAX_STEPS_PER_CALL`] of them.
     pub fn advance(&mut self, dt: f64) -> Result<()> {
+        self.advance_polling(dt, &mut || false)
+    }
+
+    /// [`Simulation::advance`], calling `poll` between lattice steps (at most every
+    /// [`POLL_INTERVAL`]); when it returns true the call stops as cancelled (see
+    /// [`CancelHandle`]). Front ends pass their interrupt check (Python's signals).
+    pub fn advance_polling(&mut self, dt: f64, poll: &mut dyn FnMut() -> bool) -> Result<()> {
         if !dt.is_finite() || dt < 0.0 {
             return Err(Error::out_of_range("dt", short(dt), "finite and ≥ 0"));
         }
         let t = self.obs.time + dt;
         let target = self.target_steps("dt", dt, t)?;
-        self.run_to(t, target)
+        self.run_to(t, target, poll)
+    }
+
+    /// The handle that cancels this simulation's running call from another thread.
+    pub fn cancel_handle(&self) -> CancelHandle {
+        self.cancel.clone()
     }
 
     /// Advances the scene time to exactly `t` (t* units): runs the lattice steps up to
@@ -364,7 +405,7 @@ impl Simulation {
             ));
         }
         let target = self.target_steps("t", t, t)?;
-        self.run_to(t, target)
+        self.run_to(t, target, &mut || false)
     }
 
     /// The lattice step count at scene time `t`, the target of a call whose argument `name`
@@ -388,29 +429,62 @@ impl Simulation {
         Ok(target as u64)
     }
 
-    /// Runs the lattice steps up to `target` and sets the time to `t`.
-    fn run_to(&mut self, t: f64, target: u64) -> Result<()> {
+    /// Runs the lattice steps up to `target` and sets the time to `t`; a cancel (the handle
+    /// or `poll`) stops it at a step boundary with the time of the steps done.
+    fn run_to(&mut self, t: f64, target: u64, poll: &mut dyn FnMut() -> bool) -> Result<()> {
         self.refuse_if_faulted()?;
-        while self.obs.steps < target {
-            self.lattice_step()?;
+        let done = self.steps_until(target, poll);
+        if done.as_ref().is_err_and(|e| e.kind() == ErrorKind::Cancelled) {
+            self.obs.time = self.obs.time.max(self.obs.steps as f64 / self.scene.steps_per_time);
+            self.notify(|r, s| r.advanced(s))?;
         }
+        done?;
         self.obs.time = t;
         self.notify(|r, s| r.advanced(s))
+    }
+
+    /// Lattice steps until `target`, checking the cancel handle before each and calling
+    /// `poll` every [`POLL_INTERVAL`]; a cancel is an [`ErrorKind::Cancelled`] error.
+    fn steps_until(&mut self, target: u64, poll: &mut dyn FnMut() -> bool) -> Result<()> {
+        self.cancel.reset();
+        let (first, mut polled) = (self.obs.steps, Instant::now());
+        while self.obs.steps < target {
+            let due = polled.elapsed() >= POLL_INTERVAL;
+            if due {
+                polled = Instant::now();
+            }
+            if self.cancel.is_cancelled() || (due && poll()) {
+                self.cancel.reset();
+                return Err(Error::new(
+                    ErrorKind::Cancelled,
+                    format!(
+                        "cancelled after {} of {} lattice steps (t* = {})",
+                        self.obs.steps - first,
+                        target - first,
+                        short(self.obs.steps as f64 / self.scene.steps_per_time)
+                    ),
+                ));
+            }
+            self.lattice_step()?;
+        }
+        Ok(())
     }
 
     /// Runs `n` lattice steps (scene time advances by `n / steps_per_time`), at most
     /// [`MAX_STEPS_PER_CALL`].
     pub fn run_steps(&mut self, n: u64) -> Result<()> {
+        self.run_steps_polling(n, &mut || false)
+    }
+
+    /// [`Simulation::run_steps`] with `poll` as in [`Simulation::advance_polling`].
+    pub fn run_steps_polling(&mut self, n: u64, poll: &mut dyn FnMut() -> bool) -> Result<()> {
         if n > MAX_STEPS_PER_CALL {
             let range = format!("at most {} lattice steps per call", short(MAX_STEPS_PER_CALL as f64));
             return Err(Error::out_of_range("n", n, &range));
         }
-        self.refuse_if_faulted()?;
-        for _ in 0..n {
-            self.lattice_step()?;
-        }
-        self.obs.time = self.obs.steps as f64 / self.scene.steps_per_time;
-        self.notify(|r, s| r.advanced(s))
+        let target = self.obs.steps + n;
+        let t = target as f64 / self.scene.steps_per_time;
+        self.run_to(t, target, poll)
     }
 
     /// Installs (or, with `None`, removes) the recorder; a previous one is finished first.
@@ -629,8 +703,11 @@ impl Simulation {
         if j >= ny {
             return Err(Error::out_of_range("j", j, &format!("0 ≤ j < {ny}")));
         }
-        let mut u = Vec::with_capacity(nx * nz * 3);
-        let mut phi = self.fluid.has_phase().then(|| Vec::with_capacity(nx * nz));
+        let mut u = try_with_capacity(nx * nz * 3, "a velocity slice")?;
+        let mut phi = match self.fluid.has_phase() {
+            true => Some(try_with_capacity(nx * nz, "a φ slice")?),
+            false => None,
+        };
         for x in 0..nx {
             for z in 0..nz {
                 u.extend_from_slice(&self.fluid.velocity([x, j, z]));
@@ -649,8 +726,9 @@ impl Simulation {
 
     /// Serialises the full state (versioned, no pointers) for checkpoints and FMI states.
     /// The fluid fields keep their precision, so f32 and f64 runs both continue bit for bit.
-    pub fn snapshot(&self) -> Vec<u8> {
-        let (flow, phi) = self.fluid.values();
+    /// Every buffer is reserved up front: an allocation that fails is an out-of-memory error.
+    pub fn snapshot(&self) -> Result<Vec<u8>> {
+        let (flow, phi) = self.fluid.values()?;
         let s = Snapshot {
             config: serde_json::to_string(&self.scene.config).expect("config serialises"),
             inputs: self.inputs,
@@ -661,14 +739,17 @@ impl Simulation {
             node_forces: self.body.as_ref().map(|b| b.node_forces.iter().map(|n| (n.node, n.force)).collect()),
             fault: self.fault.as_ref().map(|e| e.message().to_string()),
         };
-        let payload = postcard::to_allocvec(&s).expect("snapshot serialises");
-        let mut out = Vec::with_capacity(SNAPSHOT_HEADER + payload.len());
+        let encoding = |e: postcard::Error| Error::new(ErrorKind::Internal, format!("snapshot encoding: {e}"));
+        let len = postcard::experimental::serialized_size(&s).map_err(encoding)?;
+        let mut out = try_with_capacity(SNAPSHOT_HEADER + len, "the snapshot")?;
         out.extend_from_slice(&SNAPSHOT_MAGIC);
         out.extend_from_slice(&SNAPSHOT_VERSION.to_le_bytes());
-        out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-        out.extend_from_slice(&crc32fast::hash(&payload).to_le_bytes());
-        out.extend_from_slice(&payload);
-        out
+        out.extend_from_slice(&(len as u64).to_le_bytes());
+        out.extend_from_slice(&[0; 4]); // the CRC-32, written below
+        let mut out = postcard::to_extend(&s, out).map_err(encoding)?;
+        let crc = crc32fast::hash(&out[SNAPSHOT_HEADER..]);
+        out[SNAPSHOT_HEADER - 4..SNAPSHOT_HEADER].copy_from_slice(&crc.to_le_bytes());
+        Ok(out)
     }
 
     /// Rebuilds a simulation from [`Simulation::snapshot`] bytes.
@@ -787,8 +868,9 @@ impl Body {
     }
 }
 
-/// Builds the body's mesh and membrane from its spec.
-fn make_body(spec: &BodySpec, grid: &crate::grid::Grid, nu: f64) -> Body {
+/// Builds the body's mesh and membrane from its spec (the mesh is at most `mesh_level` 7,
+/// 65 538 vertices; the arrays that scale with the lattice are allocated fallibly).
+fn make_body(spec: &BodySpec, grid: &crate::grid::Grid, nu: f64) -> Result<Body> {
     let c = Vector3::from(spec.center);
     let mesh = match spec.shape {
         ShapeKind::Biconcave => Mesh::biconcave(spec.mesh_level, spec.radius, c, spec.disk_axis),
@@ -798,19 +880,19 @@ fn make_body(spec: &BodySpec, grid: &crate::grid::Grid, nu: f64) -> Body {
     let mesh_edge = Mesh::sphere(spec.mesh_level, spec.radius, Vector3::zeros()).mean_edge_length();
     let marker = (0..n).max_by(|&i, &j| mesh.positions[i].z.total_cmp(&mesh.positions[j].z)).unwrap_or(0);
     let moduli = Moduli { k1: spec.k1, c_a: spec.c_a, c_area: spec.c_area, c_v: spec.c_v };
-    Body {
+    Ok(Body {
         membrane: Membrane::new(mesh, moduli),
-        velocities: vec![Vector3::zeros(); n],
-        forces: vec![Vector3::zeros(); n],
-        node_forces: Vec::with_capacity(8 * n),
+        velocities: try_filled(n, Vector3::zeros(), "the membrane velocities")?,
+        forces: try_filled(n, Vector3::zeros(), "the membrane forces")?,
+        node_forces: try_with_capacity(8 * n, "the node forces")?,
         marker,
         limits: WatchLimits::default(),
         streamed_velocity: spec.coupling == CouplingVelocity::Streamed,
-        force_density: coupling::ForceDensity::new(grid),
+        force_density: coupling::ForceDensity::new(grid)?,
         volume_correction: spec.volume_correction,
         volume_restored: 0.0,
         k1_fraction: spec.k1 / crate::config::k1_limit(spec.coupling, nu, mesh_edge),
-    }
+    })
 }
 
 /// Initial φ: φ_max inside the body, φ_min outside, joined by a tanh profile of one lattice

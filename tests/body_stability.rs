@@ -293,7 +293,7 @@ fn snapshot_of_a_body_scene_restores() {
     let mut s = sim(&periodic(1e-3, NU, 4.0, 3, 16));
     stretch(&mut s, 8.0, 1.05);
     s.run_steps(10).unwrap();
-    let mut t = match Simulation::restore(&s.snapshot()) {
+    let mut t = match Simulation::restore(&s.snapshot().unwrap()) {
         Ok(t) => t,
         Err(e) => panic!("restore failed: {e}"),
     };

@@ -14,15 +14,22 @@ use std::time::Instant;
 struct Counting;
 
 static LIVE: AtomicUsize = AtomicUsize::new(0);
+/// The largest `LIVE` since it was last reset.
+static PEAK: AtomicUsize = AtomicUsize::new(0);
+
+fn count_up(bytes: usize) {
+    let now = LIVE.fetch_add(bytes, Ordering::Relaxed) + bytes;
+    PEAK.fetch_max(now, Ordering::Relaxed);
+}
 
 // SAFETY: every call is forwarded to `System` with the same arguments.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        LIVE.fetch_add(layout.size(), Ordering::Relaxed);
+        count_up(layout.size());
         unsafe { System.alloc(layout) }
     }
     unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        LIVE.fetch_add(layout.size(), Ordering::Relaxed);
+        count_up(layout.size());
         unsafe { System.alloc_zeroed(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
@@ -30,7 +37,7 @@ unsafe impl GlobalAlloc for Counting {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        LIVE.fetch_add(new_size, Ordering::Relaxed);
+        count_up(new_size);
         LIVE.fetch_sub(layout.size(), Ordering::Relaxed);
         unsafe { System.realloc(ptr, layout, new_size) }
     }
@@ -64,7 +71,7 @@ fn a_scene_too_large_is_refused_before_anything_is_allocated() {
     assert!(m.contains("`memory_limit_mib`") && m.contains(MEMORY_LIMIT_ENV), "{m}");
     assert!(m.len() <= capsule_lbm::config::MAX_MESSAGE_BYTES, "{} bytes: {m}", m.len());
     let scene = resolve(r#"{"domain":[1024,1024,1024],"memory_limit_mib":1000000000}"#).expect("under a large limit");
-    let need = scene.memory_estimate();
+    let need = scene.memory_estimate() + scene.trace_memory_estimate();
     assert!(need >= 8 * 8 * 1026u64.pow(3), "{need}");
     let mib = need.div_ceil(1 << 20);
     assert!(m.contains(&format!("({mib} MiB)")), "the message names the estimate {mib} MiB: {m}");
@@ -130,4 +137,35 @@ fn the_estimate_is_within_30_percent_of_what_a_simulation_holds() {
         assert!((0.7..=1.3).contains(&ratio), "{json}: estimate {estimate} B, held {held} B");
         assert!(fields <= estimate, "{json}: the fields alone take {fields} B > {estimate} B");
     }
+}
+
+#[test]
+fn the_trace_estimate_covers_what_an_open_trace_holds_at_its_peak() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = std::env::temp_dir().join(format!("capsule-trace-memory-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for json in [
+        r#"{"scene":"periodic","shape":"none","domain":[96,4,96],"threads":1}"#,
+        r#"{"radius":4,"domain":[24,16,24],"G":0.1,"Re":0.1,"nu":0.1,"mesh_level":5,"threads":1}"#,
+    ] {
+        let scene = resolve(json).unwrap_or_else(|e| panic!("{json}: {e}"));
+        let estimate = scene.trace_memory_estimate();
+        let mut sim = Simulation::new(scene).unwrap();
+        sim.run_steps(1).unwrap();
+        let base = LIVE.load(Ordering::Relaxed);
+        PEAK.store(base, Ordering::Relaxed);
+        let options = capsule_lbm::trace::TraceOptions::default();
+        capsule_lbm::trace::open(&mut sim, &dir.join("t.mcap"), &options).unwrap();
+        for _ in 0..3 {
+            sim.run_steps(1).unwrap();
+        }
+        capsule_lbm::trace::close(&mut sim).unwrap();
+        let peak = (PEAK.load(Ordering::Relaxed) - base) as u64;
+        let ratio = estimate as f64 / peak as f64;
+        eprintln!("{json}: trace estimate {estimate} B, peak held {peak} B ({ratio:.3})");
+        assert!(estimate >= peak, "{json}: trace estimate {estimate} B < peak {peak} B");
+        let per_message = estimate - capsule_lbm::config::TRACE_WRITER_BYTES;
+        assert!(per_message <= 2 * peak, "{json}: the message part {per_message} B is over twice the peak {peak} B");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
 }

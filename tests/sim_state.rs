@@ -40,7 +40,7 @@ fn bits(o: &capsule_lbm::Observables) -> Vec<u64> {
 fn restored_snapshot_continues_bit_for_bit_with_any_thread_count() {
     let mut a = sim(2);
     a.advance(0.05).unwrap();
-    let state = a.snapshot();
+    let state = a.snapshot().unwrap();
     a.set_wall_velocity(0.5).unwrap();
     a.advance(0.05).unwrap();
     let mut b = Simulation::restore(&state).unwrap();
@@ -65,7 +65,7 @@ fn garbage_state_is_refused_with_a_message() {
         r#"{"scene":"shear","shape":"none","domain":[8,4,16],"wall_velocity":0.01,"nu":0.1}"#,
     ))
     .unwrap();
-    let err = a.restore_into(&other.snapshot()).unwrap_err();
+    let err = a.restore_into(&other.snapshot().unwrap()).unwrap_err();
     assert!(err.message().contains("different scene"), "{err}");
 }
 
@@ -73,11 +73,11 @@ fn garbage_state_is_refused_with_a_message() {
 fn f32_snapshot_keeps_its_precision_and_continues_bit_for_bit() {
     let mut a = sim_in(2, Precision::F32);
     a.advance(0.05).unwrap();
-    let state = a.snapshot();
+    let state = a.snapshot().unwrap();
     a.advance(0.05).unwrap();
     let mut b = Simulation::restore(&state).unwrap();
     assert_eq!(b.fluid().precision(), Precision::F32);
-    assert_eq!(b.snapshot(), state, "restore → snapshot reproduces the bytes");
+    assert_eq!(b.snapshot().unwrap(), state, "restore → snapshot reproduces the bytes");
     b.advance(0.05).unwrap();
     assert_eq!(bits(a.observables()), bits(b.observables()));
     assert_eq!(a.velocity_field(), b.velocity_field());
@@ -88,7 +88,7 @@ fn f32_snapshot_keeps_its_precision_and_continues_bit_for_bit() {
     // The f32 fields take half the bytes, and an f64 scene refuses them.
     let mut d = sim(1);
     d.advance(0.05).unwrap();
-    assert_ne!(d.snapshot().len(), state.len());
+    assert_ne!(d.snapshot().unwrap().len(), state.len());
     let err = d.restore_into(&state).unwrap_err();
     assert!(err.message().contains("different scene"), "{err}");
 }

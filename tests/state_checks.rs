@@ -45,7 +45,7 @@ impl Rng {
 #[test]
 fn the_header_names_the_format_and_old_versions_are_refused_by_number() {
     let mut a = Simulation::from_json(Some(SCENE)).unwrap();
-    let state = a.snapshot();
+    let state = a.snapshot().unwrap();
     assert_eq!(SNAPSHOT_VERSION, 4);
     assert_eq!(state[..8], SNAPSHOT_MAGIC);
     assert_eq!(state[8..12], 4u32.to_le_bytes());
@@ -68,7 +68,7 @@ fn the_header_names_the_format_and_old_versions_are_refused_by_number() {
 fn any_flipped_byte_is_refused_and_changes_nothing() {
     let mut a = Simulation::from_json(Some(SCENE)).unwrap();
     a.advance(0.02).unwrap();
-    let state = a.snapshot();
+    let state = a.snapshot().unwrap();
     a.advance(0.02).unwrap();
     let before = fingerprint(&a);
     let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
@@ -107,7 +107,7 @@ fn a_payload_changed_under_a_valid_checksum_never_panics_and_a_refusal_changes_n
     // grid, wrong lengths, a different scene. Each is refused whole or loads whole.
     let mut a = Simulation::from_json(Some(SCENE)).unwrap();
     a.advance(0.02).unwrap();
-    let good = a.snapshot();
+    let good = a.snapshot().unwrap();
     let mut rng = Rng(0x2545_f491_4f6c_dd1d);
     let (mut refused, mut loaded) = (0, 0);
     for _ in 0..200 {
@@ -136,7 +136,7 @@ fn a_payload_changed_under_a_valid_checksum_never_panics_and_a_refusal_changes_n
 fn a_node_force_outside_the_grid_is_refused_before_anything_is_replaced() {
     let mut a = Simulation::from_json(Some(SCENE)).unwrap();
     a.advance(0.02).unwrap();
-    let mut bad = a.snapshot();
+    let mut bad = a.snapshot().unwrap();
     a.advance(0.02).unwrap();
     let before = fingerprint(&a);
     // The payload ends with the last node force ([z as a one-byte varint] then 3 f64) and the

@@ -173,6 +173,7 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
                 let mut v = serde_json::to_value(&s).expect("scene serialises");
                 let limit = capsule_lbm::config::memory_limit(s.config.memory_limit_mib)?;
                 v["memory_estimate_bytes"] = s.memory_estimate().into();
+                v["trace_memory_estimate_bytes"] = s.trace_memory_estimate().into();
                 v["memory_limit_bytes"] = limit.bytes.into();
                 serde_json::to_string_pretty(&v)
             } else {

@@ -111,6 +111,7 @@ fn scene_derived_prints_the_memory_estimate_and_limit() {
     let v: serde_json::Value = serde_json::from_str(&stdout(&cli(&["scene", &f, "--derived"]))).unwrap();
     let scene = capsule_lbm::Scene::resolve(capsule_lbm::SceneConfig::from_json(Some(SCENE)).unwrap()).unwrap();
     assert_eq!(v["memory_estimate_bytes"].as_u64(), Some(scene.memory_estimate()));
+    assert_eq!(v["trace_memory_estimate_bytes"].as_u64(), Some(scene.trace_memory_estimate()));
     assert!(v["memory_limit_bytes"].as_u64().is_some_and(|l| l >= 1 << 20), "{v}");
     let o = cli(&["scene", "--set", "domain=[1024,1024,1024]"]);
     let err = String::from_utf8_lossy(&o.stderr);

@@ -24,7 +24,7 @@ fn main() {
         sc.grid.length, b.mesh_level, b.k1, sc.steps_per_time
     );
     let t0 = std::time::Instant::now();
-    let mut snap = s.snapshot();
+    let mut snap = s.snapshot().unwrap();
     let chunk = 100;
     println!("steps t* D incl A/A0 V/V0 max|u| E min_cos_corot(tri) min_cos_radial(tri) min_cos_adjacent");
     let fault = loop {
@@ -48,7 +48,7 @@ fn main() {
                     ra.1,
                     adj
                 );
-                snap = s.snapshot();
+                snap = s.snapshot().unwrap();
                 if o.time > 3.0 {
                     break None;
                 }

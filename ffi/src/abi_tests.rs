@@ -605,3 +605,68 @@ fn indexed_outputs_match_the_named_getters_and_the_table() {
         capsule_free(sim);
     }
 }
+
+/// An instance pointer that a test moves to another thread (the ABI allows it).
+struct Shared(*mut CapsuleSim);
+// SAFETY: the tests below call the instance from one thread at a time, except capsule_cancel.
+unsafe impl Send for Shared {}
+
+#[test]
+fn cancel_stops_a_running_step_and_the_instance_goes_on() {
+    let sim = init(FLUID);
+    let mut spt = 0.0;
+    assert_eq!(unsafe { capsule_get_steps_per_time(sim, &mut spt) }, OK);
+    assert_eq!(spt, 800.0, "Γ = 2 u_w / L_z = 1.25e-3");
+    // Nothing runs: a cancel has no effect on the next call.
+    assert_eq!(unsafe { capsule_cancel(sim) }, OK);
+    assert_eq!(unsafe { capsule_do_step(sim, 0.01) }, OK);
+    let steps = |sim| {
+        let mut n = 0;
+        assert_eq!(unsafe { capsule_get_steps(sim, &mut n) }, OK);
+        n
+    };
+    assert_eq!(steps(sim), 8);
+    // 1e5 t* is 8e7 lattice steps: minutes, unless cancelled.
+    let shared = Shared(sim);
+    let started = std::time::Instant::now();
+    let runner = std::thread::spawn(move || {
+        let shared = shared;
+        unsafe { capsule_do_step(shared.0, 1e5) }
+    });
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    assert_eq!(unsafe { capsule_cancel(sim) }, OK);
+    let status = runner.join().unwrap();
+    assert_eq!(status, CapsuleStatus::Cancelled as i32, "{}", last_error(sim));
+    assert!(started.elapsed().as_secs_f64() < 5.0, "took {:?}", started.elapsed());
+    let done = steps(sim);
+    assert!(done > 8 && done < 8 + 80_000_000, "{done}");
+    let mut t = 0.0;
+    assert_eq!(unsafe { capsule_get_time(sim, &mut t) }, OK);
+    assert_eq!(t, done as f64 / spt, "the time matches the steps done");
+    let msg = last_error(sim);
+    assert!(
+        msg.starts_with(&format!("capsule_do_step: cancelled after {} of 80000000 lattice steps", done - 8)),
+        "{msg}"
+    );
+    // The instance goes on: the next call runs to its target.
+    assert_eq!(unsafe { capsule_do_step(sim, 0.01) }, OK);
+    assert_eq!(steps(sim), ((t + 0.01) * spt + 1e-9).floor() as u64);
+    assert_eq!(unsafe { capsule_cancel(null()) }, NULL_ARG);
+    unsafe { capsule_free(sim) };
+}
+
+#[test]
+fn last_error_length_is_the_full_message_length() {
+    let sim = init(FLUID);
+    let mut len = usize::MAX;
+    assert_eq!(unsafe { capsule_last_error_length(sim, &mut len) }, OK);
+    assert_eq!(len, 0, "no failure yet");
+    assert_eq!(unsafe { capsule_do_step(sim, f64::NAN) }, INVALID);
+    assert_eq!(unsafe { capsule_last_error_length(sim, &mut len) }, OK);
+    let msg = last_error(sim);
+    assert_eq!(len, msg.len());
+    assert!(len > 20 && msg.contains("`dt` = NaN"), "{msg}");
+    assert_eq!(unsafe { capsule_last_error_length(sim, null_mut()) }, NULL_ARG);
+    assert_eq!(unsafe { capsule_last_error_length(null(), &mut len) }, NULL_ARG);
+    unsafe { capsule_free(sim) };
+}

@@ -7,8 +7,8 @@ marked unusable (its state may be half-updated). Nothing unwinds into the host. 
 must therefore not be built with `panic = "abort"`.
 */
 
-use super::CapsuleSim;
 use super::status::{CapsuleStatus, Fail};
+use super::{CapsuleSim, Instance};
 use lbm::host::panic_message;
 use std::ffi::{CStr, c_char};
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -26,10 +26,10 @@ pub(crate) fn catch<T>(f: impl FnOnce() -> Result<T, Fail>) -> Result<T, Fail> {
 
 /// Runs `f` on the instance `sim` (NULL gives `None`) with shared access; stores the message
 /// of a failure on the instance, prefixed with `name`.
-pub(crate) fn with_ref(name: &str, sim: Option<&CapsuleSim>, f: impl FnOnce(&CapsuleSim) -> Result<(), Fail>) -> i32 {
+pub(crate) fn with_ref(name: &str, sim: Option<&CapsuleSim>, f: impl FnOnce(&Instance) -> Result<(), Fail>) -> i32 {
     // A panic outside `f` (there should be none) still must not unwind into the host.
     catch_unwind(AssertUnwindSafe(|| {
-        let Some(h) = sim else {
+        let Some(h) = sim.map(CapsuleSim::instance) else {
             return CapsuleStatus::NullArgument as i32;
         };
         let r = match h.refuse_if_poisoned() {
@@ -41,14 +41,14 @@ pub(crate) fn with_ref(name: &str, sim: Option<&CapsuleSim>, f: impl FnOnce(&Cap
     .unwrap_or(CapsuleStatus::Panic as i32)
 }
 
-/// Runs `f` on the instance `sim` with exclusive access; as [`with_ref`].
-pub(crate) fn with_mut(
-    name: &str,
-    sim: Option<&mut CapsuleSim>,
-    f: impl FnOnce(&mut CapsuleSim) -> Result<(), Fail>,
-) -> i32 {
+/// Runs `f` on the instance `sim` with exclusive access to all of it but its cancel handle;
+/// as [`with_ref`].
+pub(crate) fn with_mut(name: &str, sim: Option<&CapsuleSim>, f: impl FnOnce(&mut Instance) -> Result<(), Fail>) -> i32 {
     catch_unwind(AssertUnwindSafe(|| {
-        let Some(h) = sim else {
+        // SAFETY: the threading contract: one thread at a time calls the instance, so no other
+        // reference to its `Instance` exists during this call (`capsule_cancel` reads only
+        // the `cancel` field, outside the cell).
+        let Some(h) = sim.map(|s| unsafe { &mut *s.state.get() }) else {
             return CapsuleStatus::NullArgument as i32;
         };
         let r = match h.refuse_if_poisoned() {

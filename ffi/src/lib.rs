@@ -26,17 +26,19 @@ pub use status::CapsuleStatus;
 use boundary::{copy_message, need, opt_str, put, with_mut, with_ref};
 use lbm::host::Poison;
 use lbm::interface::OUTPUTS;
-use lbm::sim::Simulation;
+use lbm::sim::{CancelHandle, Simulation};
 use status::Fail;
-use std::cell::RefCell;
+use std::cell::{RefCell, UnsafeCell};
 use std::ffi::{CString, c_char};
 
 /// ABI version of this header: `major << 16 | minor`. The major number changes when an
 /// existing function, type or status number changes; the minor when functions are added.
 /// A host built against this header works with a library whose `capsule_abi_version()` has
 /// the same major number and a minor number at least this one's. 65536 is version 1.0;
-/// 1.1 (65537) adds `capsule_output_count`, `capsule_output_name` and `capsule_get_output`.
-pub const CAPSULE_ABI_VERSION: u32 = 0x0001_0001;
+/// 1.1 (65537) adds `capsule_output_count`, `capsule_output_name` and `capsule_get_output`;
+/// 1.2 (65538) adds `capsule_cancel`, `capsule_last_error_length` and the statuses
+/// `CAPSULE_STATUS_CANCELLED` and `CAPSULE_STATUS_OUT_OF_MEMORY`.
+pub const CAPSULE_ABI_VERSION: u32 = 0x0001_0002;
 
 /// An opaque simulation instance (one capsule, or fluid only, in shear or pipe flow).
 ///
@@ -60,7 +62,19 @@ pub const CAPSULE_ABI_VERSION: u32 = 0x0001_0001;
 /// parameters are written only on success. A blown-up instance refuses every further step
 /// with `CAPSULE_STATUS_UNSTABLE` (getters still return the last good values, never NaN)
 /// until it is freed.
+///
+/// **Cancelling.** `capsule_cancel` is the one function that may be called on an instance
+/// from another thread while a call on it runs.
 pub struct CapsuleSim {
+    /// Read by `capsule_cancel` from any thread while another call runs.
+    cancel: CancelHandle,
+    /// Everything else, used by one thread at a time (the threading contract above). In a
+    /// cell so that a running call's exclusive access never covers `cancel`.
+    state: UnsafeCell<Instance>,
+}
+
+/// The part of a [`CapsuleSim`] that one call at a time uses.
+struct Instance {
     sim: Simulation,
     /// Message of the last failed call ("" before any failure).
     last_error: RefCell<CString>,
@@ -72,28 +86,41 @@ pub struct CapsuleSim {
 impl CapsuleSim {
     /// Wraps `sim` as a C instance.
     pub fn new(sim: Simulation) -> Self {
-        CapsuleSim { sim, last_error: RefCell::new(CString::default()), poison: Poison::default() }
+        let instance = Instance { sim, last_error: RefCell::new(CString::default()), poison: Poison::default() };
+        CapsuleSim { cancel: instance.sim.cancel_handle(), state: UnsafeCell::new(instance) }
+    }
+
+    fn instance(&self) -> &Instance {
+        // SAFETY: a shared borrow of the instance; no call mutates it while `&self` lives
+        // except through `&mut self` (and `with_mut`, whose contract is one thread at a time).
+        unsafe { &*self.state.get() }
     }
 
     /// The simulation (for Rust code that shares an instance with C code).
     pub fn simulation(&self) -> &Simulation {
-        &self.sim
+        &self.instance().sim
     }
 
     /// The simulation, mutably (for Rust code that shares an instance with C code).
     pub fn simulation_mut(&mut self) -> &mut Simulation {
-        &mut self.sim
+        &mut self.state.get_mut().sim
     }
 
     /// Whether a step blew up (the simulation's fault; steps are then refused, and states
     /// too, until the instance is freed).
     pub fn is_blown_up(&self) -> bool {
-        self.sim.fault().is_some()
+        self.instance().is_blown_up()
     }
 
     /// Whether a call panicked (every call is then refused).
     pub fn is_poisoned(&self) -> bool {
-        self.poison.reason().is_some()
+        self.instance().poison.reason().is_some()
+    }
+}
+
+impl Instance {
+    fn is_blown_up(&self) -> bool {
+        self.sim.fault().is_some()
     }
 
     fn refuse_if_poisoned(&self) -> Result<(), Fail> {
@@ -172,8 +199,9 @@ pub extern "C" fn capsule_status_str(status: i32) -> *const c_char {
 /// for every message in practice.
 ///
 /// Statuses: `CAPSULE_STATUS_NULL_ARGUMENT` (`out` is NULL), `CAPSULE_STATUS_INVALID_ARGUMENT`
-/// (malformed JSON, unknown key, value out of range, not UTF-8), `CAPSULE_STATUS_PANIC`
-/// (including failure to start the worker threads).
+/// (malformed JSON, unknown key, value out of range, not UTF-8, a memory estimate above the
+/// limit), `CAPSULE_STATUS_OUT_OF_MEMORY` (an allocation failed although the estimate fit),
+/// `CAPSULE_STATUS_PANIC` (including failure to start the worker threads).
 ///
 /// # Safety
 /// `scene_json` is NULL or a NUL-terminated string; `out` is NULL or writable; `err` is
@@ -239,7 +267,7 @@ pub unsafe extern "C" fn capsule_free(sim: *mut CapsuleSim) {
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn capsule_set_wall_velocity(sim: *mut CapsuleSim, ratio: f64) -> i32 {
     // SAFETY: `sim` is NULL or a live instance used by this thread only (the contract).
-    with_mut("capsule_set_wall_velocity", unsafe { sim.as_mut() }, |h| Ok(h.sim.set_wall_velocity(ratio)?))
+    with_mut("capsule_set_wall_velocity", unsafe { sim.as_ref() }, |h| Ok(h.sim.set_wall_velocity(ratio)?))
 }
 
 /// Sets the pressure drop, as a ratio of the scene's nominal pressure drop (1 = nominal, 0 = off,
@@ -252,7 +280,7 @@ pub unsafe extern "C" fn capsule_set_wall_velocity(sim: *mut CapsuleSim, ratio: 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn capsule_set_pressure_drop(sim: *mut CapsuleSim, ratio: f64) -> i32 {
     // SAFETY: `sim` is NULL or a live instance used by this thread only (the contract).
-    with_mut("capsule_set_pressure_drop", unsafe { sim.as_mut() }, |h| Ok(h.sim.set_pressure_drop(ratio)?))
+    with_mut("capsule_set_pressure_drop", unsafe { sim.as_ref() }, |h| Ok(h.sim.set_pressure_drop(ratio)?))
 }
 
 /// Advances the scene time by `dt` (t*, >= 0). The solver runs whole lattice steps up to the
@@ -263,18 +291,45 @@ pub unsafe extern "C" fn capsule_set_pressure_drop(sim: *mut CapsuleSim, ratio: 
 /// that implies more than 1e9 lattice steps: nothing runs),
 /// `CAPSULE_STATUS_UNSTABLE` (the run blew up now or earlier: the message gives the step,
 /// the place and the likely cause; the instance refuses further steps until freed),
-/// `CAPSULE_STATUS_IO` (an open trace could not be written; the simulation itself advanced).
+/// `CAPSULE_STATUS_IO` (an open trace could not be written; the simulation itself advanced),
+/// `CAPSULE_STATUS_CANCELLED` (stopped by `capsule_cancel` from another thread; the time is
+/// that of the steps done and the instance goes on normally).
 ///
 /// # Safety
 /// `sim` is NULL or a live instance used by this thread only.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn capsule_do_step(sim: *mut CapsuleSim, dt: f64) -> i32 {
     // SAFETY: `sim` is NULL or a live instance used by this thread only (the contract).
-    with_mut("capsule_do_step", unsafe { sim.as_mut() }, |h| {
+    with_mut("capsule_do_step", unsafe { sim.as_ref() }, |h| {
         h.refuse_if_blown_up()?;
         let r = h.sim.advance(dt);
         Ok(r?)
     })
+}
+
+/// Stops the call running on `sim` in another thread (`capsule_do_step`, `capsule_run_steps`)
+/// before its next lattice step: that call returns `CAPSULE_STATUS_CANCELLED` with the steps
+/// done so far kept and the time set to match them (`capsule_get_time`, `capsule_get_steps`),
+/// and the instance goes on normally: a later `capsule_do_step` runs. A cancel while no call
+/// runs has no effect (each call starts uncancelled). Returns at once, without waiting for
+/// the running call to stop. This is the one function that may be called on an instance from
+/// another thread while a call on it runs.
+///
+/// Statuses: `CAPSULE_STATUS_NULL_ARGUMENT` for a NULL `sim`.
+///
+/// # Safety
+/// `sim` is NULL or a live instance (not being freed).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn capsule_cancel(sim: *const CapsuleSim) -> i32 {
+    // SAFETY: `sim` is NULL or a live instance; only its `cancel` field is read, which no call
+    // writes (the rest of the instance is in an `UnsafeCell`).
+    match unsafe { sim.as_ref() } {
+        None => CapsuleStatus::NullArgument as i32,
+        Some(h) => {
+            h.cancel.cancel();
+            CapsuleStatus::Ok as i32
+        }
+    }
 }
 
 /// Runs `n` lattice steps (t* advances by `n / steps_per_time`, see
@@ -285,7 +340,7 @@ pub unsafe extern "C" fn capsule_do_step(sim: *mut CapsuleSim, dt: f64) -> i32 {
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn capsule_run_steps(sim: *mut CapsuleSim, n: u64) -> i32 {
     // SAFETY: `sim` is NULL or a live instance used by this thread only (the contract).
-    with_mut("capsule_run_steps", unsafe { sim.as_mut() }, |h| {
+    with_mut("capsule_run_steps", unsafe { sim.as_ref() }, |h| {
         h.refuse_if_blown_up()?;
         let r = h.sim.run_steps(n);
         Ok(r?)
@@ -542,7 +597,28 @@ pub unsafe extern "C" fn capsule_last_error(sim: *const CapsuleSim) -> *const c_
         None => c"capsule_last_error: `sim` is NULL".as_ptr(),
         // The pointer stays valid after the borrow ends: the CString is replaced only by a
         // later failing call, which the contract above rules out while it is used.
-        Some(h) => h.last_error.try_borrow().map_or(c"capsule_last_error: busy".as_ptr(), |s| s.as_ptr()),
+        Some(h) => h.instance().last_error.try_borrow().map_or(c"capsule_last_error: busy".as_ptr(), |s| s.as_ptr()),
+    }
+}
+
+/// Writes to `len` the length in bytes of the message `capsule_last_error` returns now
+/// (without its terminating NUL; 0 before any failure), like `strlen` of it: a buffer of
+/// `len + 1` bytes holds the whole message. Does not change the message.
+/// Statuses: `CAPSULE_STATUS_NULL_ARGUMENT` for a NULL `sim` or `len`.
+///
+/// # Safety
+/// `sim` is NULL or a live instance; `len` is NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn capsule_last_error_length(sim: *const CapsuleSim, len: *mut usize) -> i32 {
+    // SAFETY: `sim` is NULL or a live instance, `len` NULL or writable (the contract).
+    let (sim, len) = unsafe { (sim.as_ref(), len.as_mut()) };
+    let (Some(h), Some(len)) = (sim, len) else { return CapsuleStatus::NullArgument as i32 };
+    match h.instance().last_error.try_borrow() {
+        Ok(message) => {
+            *len = message.as_bytes().len();
+            CapsuleStatus::Ok as i32
+        }
+        Err(_) => CapsuleStatus::Panic as i32,
     }
 }
 
@@ -555,7 +631,7 @@ pub unsafe extern "C" fn capsule_last_error(sim: *const CapsuleSim) -> *const c_
 pub unsafe extern "C" fn capsule_state_size(sim: *const CapsuleSim, size: *mut usize) -> i32 {
     // SAFETY: `sim` is NULL or a live instance, `size` NULL or writable (the contract).
     let (sim, size) = unsafe { (sim.as_ref(), size.as_mut()) };
-    with_ref("capsule_state_size", sim, |h| put(size, "size", h.sim.snapshot().len()))
+    with_ref("capsule_state_size", sim, |h| put(size, "size", h.sim.snapshot()?.len()))
 }
 
 /// Saves the full solver state (fluid, membrane, inputs, clock; versioned bytes without
@@ -580,7 +656,7 @@ pub unsafe extern "C" fn capsule_state_save(
     with_ref("capsule_state_save", sim, |h| {
         need(buf.cast_const(), "buf")?;
         let written = written.ok_or_else(|| Fail::null("written"))?;
-        let bytes = h.sim.snapshot();
+        let bytes = h.sim.snapshot()?;
         if bytes.len() > len {
             return Err(Fail::invalid(format!("`len` = {len} is too small: the state needs {} bytes", bytes.len())));
         }
@@ -604,7 +680,7 @@ pub unsafe extern "C" fn capsule_state_save(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn capsule_state_load(sim: *mut CapsuleSim, buf: *const u8, len: usize) -> i32 {
     // SAFETY: `sim` is NULL or a live instance used by this thread only (the contract).
-    with_mut("capsule_state_load", unsafe { sim.as_mut() }, |h| {
+    with_mut("capsule_state_load", unsafe { sim.as_ref() }, |h| {
         need(buf, "buf")?;
         if h.is_blown_up() {
             return Err(Fail::new(
@@ -635,7 +711,7 @@ pub unsafe extern "C" fn capsule_trace_open(
     options_json: *const c_char,
 ) -> i32 {
     // SAFETY: `sim` is NULL or a live instance used by this thread only (the contract).
-    with_mut("capsule_trace_open", unsafe { sim.as_mut() }, |h| {
+    with_mut("capsule_trace_open", unsafe { sim.as_ref() }, |h| {
         // SAFETY: the caller's contract.
         let path = unsafe { opt_str(path, "path") }?.ok_or_else(|| Fail::null("path"))?;
         if path.is_empty() {
@@ -657,7 +733,7 @@ pub unsafe extern "C" fn capsule_trace_open(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn capsule_trace_close(sim: *mut CapsuleSim) -> i32 {
     // SAFETY: `sim` is NULL or a live instance used by this thread only (the contract).
-    with_mut("capsule_trace_close", unsafe { sim.as_mut() }, |h| Ok(lbm::trace::close(&mut h.sim)?))
+    with_mut("capsule_trace_close", unsafe { sim.as_ref() }, |h| Ok(lbm::trace::close(&mut h.sim)?))
 }
 
 #[cfg(test)]
@@ -677,8 +753,8 @@ mod tests {
 
     #[test]
     fn panic_in_a_body_poisons_the_instance() {
-        let mut h = make();
-        let s = with_mut("capsule_test", Some(&mut *h), |_| panic!("deliberate"));
+        let h = make();
+        let s = with_mut("capsule_test", Some(&*h), |_| panic!("deliberate"));
         assert_eq!(s, CapsuleStatus::Panic as i32);
         assert!(h.is_poisoned());
         let msg = last_error(&h);

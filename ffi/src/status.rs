@@ -14,7 +14,7 @@ use std::ffi::CStr;
 /// `CAPSULE_STATUS_OK` (0) is success; every failure is negative, and the message of the
 /// failed call is then available from `capsule_last_error` (or, for `capsule_init`, in its
 /// `err` buffer). The numbers are stable across versions of the library; new codes may be
-/// added (below -6), so a host should treat any unknown negative value as a failure.
+/// added (below -8), so a host should treat any unknown negative value as a failure.
 /// `capsule_status_str` gives a short static description of each code.
 #[repr(i32)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -39,6 +39,12 @@ pub enum CapsuleStatus {
     /// another failure that is a bug or resource exhaustion. After a panic the instance is
     /// unusable: every later call on it returns this status; free it.
     Panic = -6,
+    /// The call was stopped by `capsule_cancel` before its next lattice step; the steps done
+    /// are kept, the time matches them, and the instance goes on normally.
+    Cancelled = -7,
+    /// Memory for the scene's arrays could not be allocated (the allocation failed; nothing
+    /// was aborted). The scene passed its memory estimate: shrink it or free memory.
+    OutOfMemory = -8,
 }
 
 impl CapsuleStatus {
@@ -50,6 +56,8 @@ impl CapsuleStatus {
             ErrorKind::WrongState => CapsuleStatus::WrongState,
             ErrorKind::Io => CapsuleStatus::Io,
             ErrorKind::Internal => CapsuleStatus::Panic,
+            ErrorKind::Cancelled => CapsuleStatus::Cancelled,
+            ErrorKind::OutOfMemory => CapsuleStatus::OutOfMemory,
             // ErrorKind is non_exhaustive; `every_error_kind_has_its_own_status` fails for a
             // kind of `ErrorKind::ALL` that lands here.
             _ => CapsuleStatus::Panic,
@@ -59,7 +67,9 @@ impl CapsuleStatus {
     /// The status with number `code`, if there is one.
     pub fn from_code(code: i32) -> Option<Self> {
         use CapsuleStatus::*;
-        [Ok, NullArgument, InvalidArgument, Unstable, WrongState, Io, Panic].into_iter().find(|s| *s as i32 == code)
+        [Ok, NullArgument, InvalidArgument, Unstable, WrongState, Io, Panic, Cancelled, OutOfMemory]
+            .into_iter()
+            .find(|s| *s as i32 == code)
     }
 
     /// A short static description.
@@ -72,6 +82,8 @@ impl CapsuleStatus {
             CapsuleStatus::WrongState => c"wrong state for this call",
             CapsuleStatus::Io => c"I/O error",
             CapsuleStatus::Panic => c"internal error (panic caught at the C boundary)",
+            CapsuleStatus::Cancelled => c"cancelled by capsule_cancel",
+            CapsuleStatus::OutOfMemory => c"out of memory: an allocation failed",
         }
     }
 }
@@ -122,13 +134,15 @@ mod tests {
             (CapsuleStatus::WrongState, -4),
             (CapsuleStatus::Io, -5),
             (CapsuleStatus::Panic, -6),
+            (CapsuleStatus::Cancelled, -7),
+            (CapsuleStatus::OutOfMemory, -8),
         ];
         for (s, n) in table {
             assert_eq!(s as i32, n, "{s:?}");
             assert_eq!(CapsuleStatus::from_code(n), Some(s));
         }
         assert_eq!(CapsuleStatus::from_code(1), None);
-        assert_eq!(CapsuleStatus::from_code(-7), None);
+        assert_eq!(CapsuleStatus::from_code(-9), None);
     }
 
     #[test]
@@ -138,6 +152,8 @@ mod tests {
         assert_eq!(CapsuleStatus::from_kind(ErrorKind::WrongState), CapsuleStatus::WrongState);
         assert_eq!(CapsuleStatus::from_kind(ErrorKind::Io), CapsuleStatus::Io);
         assert_eq!(CapsuleStatus::from_kind(ErrorKind::Internal), CapsuleStatus::Panic);
+        assert_eq!(CapsuleStatus::from_kind(ErrorKind::Cancelled), CapsuleStatus::Cancelled);
+        assert_eq!(CapsuleStatus::from_kind(ErrorKind::OutOfMemory), CapsuleStatus::OutOfMemory);
     }
 }
 

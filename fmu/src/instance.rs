@@ -466,7 +466,8 @@ impl Instance {
         let snapshot = match (&self.sim, self.mode) {
             (Some(s), Mode::Error | Mode::Terminated) => s.snapshot(),
             _ => self.ensure_sim()?.snapshot(),
-        };
+        }
+        .map_err(|e| error(format!("the state could not be saved: {e}")))?;
         Ok(SavedState {
             guid: crate::xml::guid().to_string(),
             values: self.values.clone(),

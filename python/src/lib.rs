@@ -4,12 +4,17 @@ The Python module `capsule_lbm` (its native part, `capsule_lbm._native`): a thin
 
 * Every call that steps or builds a simulation releases the GIL ([`Python::detach`]), so
   Python threads can run several simulations at once. The `Simulation` sits in a [`Mutex`]
-  (pyo3 classes must be `Sync`; the solver is only `Send`); the mutex is never held while the
-  GIL is being acquired, so a getter on a simulation that another thread is stepping waits
-  with the GIL released.
+  (pyo3 classes must be `Sync`; the solver is only `Send`); no thread waits for the mutex
+  while it holds the GIL, so a getter on a simulation that another thread is stepping waits
+  with the GIL released, and a stepping call may take the GIL to check signals.
 * Errors become Python exceptions: `ValueError` (invalid scene or input, the Rust message with
   the key and its range), `capsule_lbm.UnstableError` (a `RuntimeError`, the watchdog's
-  reason), `OSError` (trace I/O), `RuntimeError` (wrong state, internal error).
+  reason), `OSError` (trace I/O), `MemoryError` (an allocation failed), `RuntimeError` (wrong
+  state, internal error).
+* `step` and `run_steps` check Python's signals between lattice steps (every
+  `capsule_lbm::sim::POLL_INTERVAL`, through [`Python::attach`]): Ctrl-C stops the call at a
+  step boundary and raises `KeyboardInterrupt` (or whatever the signal handler raises), with
+  the simulation consistent (its time is that of the steps done).
 * A Rust panic is caught here and becomes a `RuntimeError` naming it as an internal error; the
   simulation it happened in is then refused for every later call (its state may be torn).
 * Arrays are copies (numpy owns them); field arrays include the wall nodes.
@@ -19,7 +24,9 @@ use capsule_lbm::host::Poison;
 use capsule_lbm::interface::{OUTPUTS, Output, OutputKind};
 use capsule_lbm::{Error, ErrorKind, Simulation, trace};
 use numpy::{PyArray1, PyArrayMethods};
-use pyo3::exceptions::{PyAttributeError, PyOSError, PyRuntimeError, PyTypeError, PyValueError};
+use pyo3::exceptions::{
+    PyAttributeError, PyKeyboardInterrupt, PyMemoryError, PyOSError, PyRuntimeError, PyTypeError, PyValueError,
+};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyString, PyTuple};
 use std::path::PathBuf;
@@ -43,6 +50,8 @@ fn to_py(e: Error) -> PyErr {
         ErrorKind::Io => PyOSError::new_err(msg),
         ErrorKind::WrongState => PyRuntimeError::new_err(msg),
         ErrorKind::Internal => PyRuntimeError::new_err(format!("internal error (a bug in capsule_lbm): {msg}")),
+        ErrorKind::OutOfMemory => PyMemoryError::new_err(msg),
+        ErrorKind::Cancelled => PyKeyboardInterrupt::new_err(msg),
         _ => PyRuntimeError::new_err(msg),
     }
 }
@@ -178,6 +187,31 @@ impl PySimulation {
         }
     }
 
+    /// Runs the stepping call `f` with the GIL released, giving it a poll that runs Python's
+    /// signal handlers; the exception a handler raises (KeyboardInterrupt for Ctrl-C) stops
+    /// the call and is raised here.
+    fn interruptible(
+        &self,
+        py: Python<'_>,
+        f: impl FnOnce(&mut Simulation, &mut dyn FnMut() -> bool) -> Result<(), Error> + Send,
+    ) -> PyResult<()> {
+        let mut raised: Option<PyErr> = None;
+        let r = self.detached(py, |s| {
+            let mut poll = || match Python::attach(|py| py.check_signals()) {
+                Ok(()) => false,
+                Err(e) => {
+                    raised = Some(e);
+                    true
+                }
+            };
+            f(s, &mut poll)
+        });
+        match raised {
+            Some(e) => Err(e),
+            None => r,
+        }
+    }
+
     /// Reads the observables.
     fn obs<T: Send>(&self, py: Python<'_>, f: impl FnOnce(&capsule_lbm::Observables) -> T + Send) -> PyResult<T> {
         self.with(py, |s| Ok(f(s.observables())))
@@ -230,7 +264,7 @@ impl PySimulation {
     /// The full solver state (versioned, no pointers; the FMU's serialised state), for
     /// checkpoints and roll-back. Restore with `Simulation.from_state`. Pickling uses it too.
     fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
-        let bytes = self.detached(py, |s| Ok(s.snapshot()))?;
+        let bytes = self.detached(py, |s| s.snapshot())?;
         Ok(PyBytes::new(py, &bytes))
     }
 
@@ -246,18 +280,21 @@ impl PySimulation {
     /// Advances the scene time by `dt` (t*: tΓ in shear, tū/D in the pipe), running whole
     /// lattice steps; the remainder is carried to the next call, so repeated calls never
     /// drift. The GIL is released meanwhile. Raises ValueError for dt that is NaN, infinite or
-    /// negative, UnstableError if the run blows up (then and on every later call).
+    /// negative, UnstableError if the run blows up (then and on every later call). Ctrl-C
+    /// raises KeyboardInterrupt within a lattice step or so; the simulation keeps the steps
+    /// done (its time matches them) and may go on.
     fn step(&self, py: Python<'_>, dt: f64) -> PyResult<()> {
-        self.detached(py, |s| s.advance(dt))
+        self.interruptible(py, |s, poll| s.advance_polling(dt, poll))
     }
 
     /// run_steps(n: int) -> None
     ///
     /// Runs `n` lattice steps (t* advances by n / steps_per_time). The GIL is released
-    /// meanwhile. Raises ValueError for n < 0, UnstableError on a blow-up.
+    /// meanwhile. Raises ValueError for n < 0, UnstableError on a blow-up, KeyboardInterrupt
+    /// on Ctrl-C (as `step`).
     fn run_steps(&self, py: Python<'_>, n: i64) -> PyResult<()> {
         let n = u64::try_from(n).map_err(|_| to_py(Error::out_of_range("n", n, "n ≥ 0 lattice steps")))?;
-        self.detached(py, |s| s.run_steps(n))
+        self.interruptible(py, |s, poll| s.run_steps_polling(n, poll))
     }
 
     /// set_wall_velocity(ratio: float) -> None

@@ -15,9 +15,9 @@ use super::moments::{Viscosity, flow, local_moments, moment, strain};
 use crate::grid::{Field, Grid};
 use crate::real::Real;
 
-/// Padded coordinates of every real node that lies on a wall.
-pub fn wall_nodes(grid: &Grid) -> Vec<[usize; 3]> {
-    let mut out = Vec::new();
+/// Padded coordinates of every real node that lies on a wall, or an out-of-memory error.
+pub fn wall_nodes(grid: &Grid) -> crate::error::Result<Vec<[usize; 3]>> {
+    let mut out = crate::error::try_with_capacity(grid.nodes() - grid.fluid_nodes(), "the wall node list")?;
     for z in grid.real_range(2) {
         for y in grid.real_range(1) {
             for x in grid.real_range(0) {
@@ -28,7 +28,7 @@ pub fn wall_nodes(grid: &Grid) -> Vec<[usize; 3]> {
             }
         }
     }
-    out
+    Ok(out)
 }
 
 /// Shifts a padded node by `k` along `axis`.

@@ -16,6 +16,7 @@
 use super::moments::{Viscosity, flow, local_moments, moment, post_collision, strain, strain_lanes, viscous_lanes};
 use super::simd::{LANES, Planes, lanes_over, simd, store};
 use super::{NodeForce, boundary};
+use crate::error::{Result, try_filled, try_reserve};
 use crate::grid::{Boundary, ByPlane, Field, Grid, fill_plane_halo};
 use crate::lattice::{CF, E, Q};
 use crate::real::Real;
@@ -98,9 +99,9 @@ pub struct PlaneRing<R> {
 
 impl<R: Real> PlaneRing<R> {
     /// `slots` planes of `comps` components of `grid`.
-    fn new(grid: &Grid, comps: usize, slots: usize) -> Self {
+    fn new(grid: &Grid, comps: usize, slots: usize) -> Result<Self> {
         let slot = comps * grid.plane();
-        PlaneRing { data: vec![R::zero(); slots * slot], slot, slots }
+        Ok(PlaneRing { data: try_filled(slots * slot, R::zero(), "the sweep's plane rings")?, slot, slots })
     }
 
     /// Where plane `v` starts in `data`.
@@ -135,10 +136,30 @@ pub struct SlabRings<R> {
 }
 
 impl<R: Real> SlabRings<R> {
-    /// Rings for planes of `grid`.
-    pub fn new(grid: &Grid) -> Self {
-        SlabRings { strain: PlaneRing::new(grid, strain::N, 5), post: PlaneRing::new(grid, Q, 3) }
+    /// Rings for planes of `grid`, or an out-of-memory error.
+    pub fn new(grid: &Grid) -> Result<Self> {
+        Ok(SlabRings { strain: PlaneRing::new(grid, strain::N, 5)?, post: PlaneRing::new(grid, Q, 3)? })
     }
+}
+
+/// Slabs of [`step_flow`] over `planes` padded `z` planes with `threads` workers: two per
+/// thread, fewer when there are fewer planes.
+pub fn slab_count(planes: usize, threads: usize) -> usize {
+    planes.div_ceil(slab_planes(planes, threads))
+}
+
+/// Planes per slab of [`step_flow`].
+fn slab_planes(planes: usize, threads: usize) -> usize {
+    planes.div_ceil(2 * threads.max(1)).max(1)
+}
+
+/// Makes `rings` hold at least `slabs` slab rings.
+pub fn reserve_rings<R: Real>(grid: &Grid, rings: &mut Vec<SlabRings<R>>, slabs: usize) -> Result<()> {
+    while rings.len() < slabs {
+        try_reserve(rings, 1, "the sweep's plane rings")?;
+        rings.push(SlabRings::new(grid)?);
+    }
+    Ok(())
 }
 
 /// The real padded plane whose values plane `v` holds: `v` itself inside, its periodic
@@ -181,11 +202,11 @@ pub fn step_flow<R: Real, V: Viscosity<R>>(
 ) {
     let grid = inputs.grid;
     let planes = grid.np[2];
-    let slab = planes.div_ceil(2 * rayon::current_num_threads()).max(1);
+    let slab = slab_planes(planes, rayon::current_num_threads());
     let slabs = planes.div_ceil(slab);
-    if rings.len() < slabs {
-        rings.resize_with(slabs, || SlabRings::new(grid));
-    }
+    // A simulation reserves its rings when it is built; this allocates only for a fluid
+    // stepped in a larger pool than it was built for.
+    reserve_rings(grid, rings, slabs).unwrap_or_else(|e| panic!("{e}"));
     let kernel = FlowKernel { inputs };
     let stride = out.plane_stride();
     let fluid = grid.fluid_range(2);

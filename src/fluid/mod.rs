@@ -18,6 +18,7 @@ pub mod phase;
 pub(crate) mod simd;
 pub mod state;
 
+use crate::error::{Result, try_filled};
 use crate::grid::{Boundary, ByPlane, Field, Grid};
 use crate::real::Real;
 use lks::{SlabRings, StepInputs};
@@ -115,34 +116,61 @@ pub struct Fluid<R: Real> {
 
 impl<R: Real> Fluid<R> {
     /// A fluid at rest (`u = 0`, `p = 0`) on `grid`. `phi0` gives the initial φ at real node
-    /// coordinates when the phase field is on.
+    /// coordinates when the phase field is on. Panics when the fields cannot be allocated
+    /// (see [`Fluid::try_new`]).
     pub fn new(grid: Grid, params: FluidParams, phi0: impl Fn([f64; 3]) -> f64) -> Self {
-        let phase = params.phase_field.then(|| {
-            let mut phi = Field::zeros(&grid, 1);
-            for z in 0..grid.n[2] {
-                for y in 0..grid.n[1] {
-                    for x in 0..grid.n[0] {
-                        phi.set(x + 1, y + 1, z + 1, 0, R::lit(phi0([x as f64, y as f64, z as f64])));
-                    }
-                }
-            }
-            let range = params.eos.coexistence().unwrap_or((0.0, 1.0));
-            PhaseFields { phi, range, next: None, moments: None, viscosity: None }
-        });
+        Self::try_new(grid, params, phi0, 1).unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    /// [`Fluid::new`] with every field, and the sweep's rings for a pool of `threads`
+    /// workers, allocated now; an allocation that fails is an out-of-memory error.
+    pub fn try_new(grid: Grid, params: FluidParams, phi0: impl Fn([f64; 3]) -> f64, threads: usize) -> Result<Self> {
+        let phase = match params.phase_field {
+            true => Some(Self::phase_fields(&grid, &params, phi0)?),
+            false => None,
+        };
+        let wall_nodes = boundary::wall_nodes(&grid)?;
         let mut walls = ByPlane::default();
-        walls.regroup(grid.np[2], &boundary::wall_nodes(&grid), |n| n[2]);
-        Fluid {
-            flow: Field::zeros(&grid, flow::N),
-            next: Field::zeros(&grid, flow::N),
-            rings: Vec::new(),
+        walls.try_reserve(grid.np[2], wall_nodes.len(), "the wall node list")?;
+        walls.regroup(grid.np[2], &wall_nodes, |n| n[2]);
+        let mut rings = Vec::new();
+        lks::reserve_rings(&grid, &mut rings, lks::slab_count(grid.np[2], threads))?;
+        Ok(Fluid {
+            flow: Field::try_zeros(&grid, flow::N, "the flow field")?,
+            next: Field::try_zeros(&grid, flow::N, "the next flow field")?,
+            rings,
             forces: ByPlane::default(),
-            plane_max: vec![0.0; grid.np[2]],
-            plane_sum: vec![0.0; grid.np[2]],
+            plane_max: try_filled(grid.np[2], 0.0, "the plane maxima")?,
+            plane_sum: try_filled(grid.np[2], 0.0, "the plane sums")?,
             walls,
             phase,
             grid,
             params,
+        })
+    }
+
+    /// φ from `phi0` with its next field, its moments and (when η ≠ 1) μ(φ).
+    fn phase_fields(grid: &Grid, params: &FluidParams, phi0: impl Fn([f64; 3]) -> f64) -> Result<PhaseFields<R>> {
+        let mut phi = Field::try_zeros(grid, 1, "the order parameter φ")?;
+        for z in 0..grid.n[2] {
+            for y in 0..grid.n[1] {
+                for x in 0..grid.n[0] {
+                    phi.set(x + 1, y + 1, z + 1, 0, R::lit(phi0([x as f64, y as f64, z as f64])));
+                }
+            }
         }
+        let range = params.eos.coexistence().unwrap_or((0.0, 1.0));
+        let viscosity = match params.viscosity_ratio != 1.0 {
+            true => Some(Field::try_zeros(grid, 1, "the viscosity field μ(φ)")?),
+            false => None,
+        };
+        Ok(PhaseFields {
+            phi,
+            range,
+            next: Some(Field::try_zeros(grid, 1, "the next φ")?),
+            moments: Some(Field::try_zeros(grid, phase::pmoment::N, "the φ moments")?),
+            viscosity,
+        })
     }
 
     /// Whether μ varies in space (η ≠ 1 with φ on).

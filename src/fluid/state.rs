@@ -6,6 +6,7 @@
 //! generic code the inner `Fluid<R>` directly (the coupling's interpolation, for instance).
 
 use super::{Fluid, FluidParams, NodeForce, StepReport};
+use crate::error::{Result, try_copy};
 use crate::grid::Grid;
 use crate::real::Precision;
 use crate::real::Real;
@@ -102,12 +103,19 @@ impl Stored for f64 {
 }
 
 impl FluidState {
-    /// A fluid at rest in `precision` (see [`Fluid::new`]).
-    pub fn new(precision: Precision, grid: Grid, params: FluidParams, phi0: impl Fn([f64; 3]) -> f64) -> Self {
-        match precision {
-            Precision::F32 => FluidState::F32(Fluid::new(grid, params, phi0)),
-            Precision::F64 => FluidState::F64(Fluid::new(grid, params, phi0)),
-        }
+    /// A fluid at rest in `precision` for a pool of `threads` workers (see
+    /// [`Fluid::try_new`]), or an out-of-memory error.
+    pub fn new(
+        precision: Precision,
+        grid: Grid,
+        params: FluidParams,
+        phi0: impl Fn([f64; 3]) -> f64,
+        threads: usize,
+    ) -> Result<Self> {
+        Ok(match precision {
+            Precision::F32 => FluidState::F32(Fluid::try_new(grid, params, phi0, threads)?),
+            Precision::F64 => FluidState::F64(Fluid::try_new(grid, params, phi0, threads)?),
+        })
     }
 
     /// The precision of the fields.
@@ -173,10 +181,16 @@ impl FluidState {
         with_fluid!(self, f => f.walled(a))
     }
 
-    /// Copies of the flow field and of φ (when computed), in their own precision.
-    pub fn values(&self) -> (Values, Option<Values>) {
-        fn of<R: Stored>(f: &Fluid<R>) -> (Values, Option<Values>) {
-            (R::wrap(f.flow.data.clone()), f.phase.as_ref().map(|p| R::wrap(p.phi.data.clone())))
+    /// Copies of the flow field and of φ (when computed), in their own precision, or an
+    /// out-of-memory error.
+    pub fn values(&self) -> Result<(Values, Option<Values>)> {
+        fn of<R: Stored>(f: &Fluid<R>) -> Result<(Values, Option<Values>)> {
+            let flow = R::wrap(try_copy(&f.flow.data, "the snapshot's flow field")?);
+            let phi = match &f.phase {
+                Some(p) => Some(R::wrap(try_copy(&p.phi.data, "the snapshot's φ")?)),
+                None => None,
+            };
+            Ok((flow, phi))
         }
         with_fluid!(self, f => of(f))
     }

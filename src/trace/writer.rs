@@ -300,7 +300,7 @@ fn slice_msg(sim: &Simulation) -> Result<Value> {
     let [nx, _, nz] = sim.field_shape();
     let (u, phi) = sim.slice_y(j)?;
     let cell = if phi.is_some() { 8 } else { 4 };
-    let mut data = Vec::with_capacity(nx * nz * cell);
+    let mut data = crate::error::try_with_capacity(nx * nz * cell, "the trace's slice")?;
     for z in 0..nz {
         for x in 0..nx {
             let k = x * nz + z;

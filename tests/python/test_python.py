@@ -498,3 +498,42 @@ def test_numpy_values_in_a_scene_dict():
     assert with_np.D_xz == plain.D_xz
     with pytest.raises(ValueError, match="nu"):
         Simulation({**SMALL, "nu": np.float32("nan")})
+
+
+def test_ctrl_c_interrupts_a_long_step():
+    """SIGINT during a step that would run for minutes raises KeyboardInterrupt within a few
+    seconds, and the simulation stays consistent: its time matches the steps done and it steps on."""
+    import signal
+    import subprocess
+    import sys
+
+    child = r"""
+import sys, time
+from capsule_lbm import Simulation
+sim = Simulation({"scene": "shear", "shape": "none", "domain": [8, 4, 16], "wall_velocity": 0.01,
+                  "nu": 0.1, "threads": 1})
+print("ready", flush=True)
+t0 = time.monotonic()
+try:
+    sim.step(1e5)  # 8e7 lattice steps
+except KeyboardInterrupt:
+    print("interrupted", time.monotonic() - t0, sim.steps, sim.time == sim.steps / 800.0, flush=True)
+    before = sim.steps
+    sim.step(0.01)
+    print("went on", sim.steps - before, flush=True)
+"""
+    p = subprocess.Popen([sys.executable, "-c", child], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert p.stdout.readline().strip() == "ready"
+    time.sleep(0.5)
+    p.send_signal(signal.SIGINT)
+    try:
+        out, err = p.communicate(timeout=10)
+    except subprocess.TimeoutExpired:
+        p.kill()
+        pytest.fail("the step ignored SIGINT for 10 s")
+    assert p.returncode == 0, err
+    lines = out.splitlines()
+    word, seconds, steps, consistent = lines[0].split()
+    assert word == "interrupted" and float(seconds) < 5.0 and int(steps) > 0 and consistent == "True", out
+    # The next step runs to floor((t + 0.01) · 800): 8 or 9 steps from a time on a step.
+    assert lines[1] == "went on 8", out
