@@ -15,6 +15,7 @@ use crate::fmi2::{
     self, Boolean, CallbackFunctions, Component, FmiString, FmuState, FmuType, Integer, Real, Status, StatusKind,
     ValueReference,
 };
+use crate::handle;
 use crate::instance::{self, Failure, Instance, MAGIC, R, SavedState, error};
 use std::ffi::{CStr, CString, c_char};
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -378,7 +379,8 @@ pub unsafe extern "C" fn fmi2SetString(
 
 // ---- FMU state ------------------------------------------------------------------------
 
-/// fmi2GetFMUstate: a new state, or overwrites `*state` when it is not NULL.
+/// fmi2GetFMUstate: a new state, or overwrites `*state` when it is not NULL (after checking
+/// that it is a live state of this instance, see [`handle`]).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetFMUstate(c: Component, state: *mut FmuState) -> Status {
     unsafe {
@@ -387,14 +389,22 @@ pub unsafe extern "C" fn fmi2GetFMUstate(c: Component, state: *mut FmuState) -> 
                 return Err(error("FMUstate is NULL"));
             }
             let saved = i.get_state()?;
-            if (*state).is_null() {
-                *state = Box::into_raw(Box::new(saved)) as FmuState;
-            } else {
-                *((*state) as *mut SavedState) = saved;
-            }
-            Ok(fmi2::OK)
+            store_state(i, state, saved)
         })
     }
+}
+
+/// Puts `saved` into `*state`: a new handle when it is NULL, else into the handle there.
+unsafe fn store_state(i: &Instance, state: *mut FmuState, saved: SavedState) -> R<Status> {
+    // SAFETY: `state` is non-NULL and readable and writable (the FMI contract).
+    unsafe {
+        if (*state).is_null() {
+            *state = handle::new_handle(i, saved);
+        } else {
+            handle::checked(*state, i, "*FMUstate")?.replace(saved);
+        }
+    }
+    Ok(fmi2::OK)
 }
 
 /// fmi2SetFMUstate
@@ -402,10 +412,8 @@ pub unsafe extern "C" fn fmi2GetFMUstate(c: Component, state: *mut FmuState) -> 
 pub unsafe extern "C" fn fmi2SetFMUstate(c: Component, state: FmuState) -> Status {
     unsafe {
         guard(c, "fmi2SetFMUstate", |i| {
-            if state.is_null() {
-                return Err(error("FMUstate is NULL"));
-            }
-            ok(i.set_state(&*(state as *const SavedState)))
+            let h = handle::checked(state, i, "FMUstate")?;
+            ok(i.set_state(h.state()))
         })
     }
 }
@@ -414,9 +422,9 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: Component, state: FmuState) -> Statu
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2FreeFMUstate(c: Component, state: *mut FmuState) -> Status {
     unsafe {
-        guard(c, "fmi2FreeFMUstate", |_| {
+        guard(c, "fmi2FreeFMUstate", |i| {
             if !state.is_null() && !(*state).is_null() {
-                drop(Box::from_raw((*state) as *mut SavedState));
+                handle::free(*state, i, "*FMUstate")?;
                 *state = std::ptr::null_mut();
             }
             Ok(fmi2::OK)
@@ -428,11 +436,11 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(c: Component, state: *mut FmuState) ->
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: Component, state: FmuState, size: *mut usize) -> Status {
     unsafe {
-        guard(c, "fmi2SerializedFMUstateSize", |_| {
-            if state.is_null() || size.is_null() {
-                return Err(error("FMUstate or size is NULL"));
+        guard(c, "fmi2SerializedFMUstateSize", |i| {
+            if size.is_null() {
+                return Err(error("size is NULL"));
             }
-            *size = (*(state as *const SavedState)).to_bytes().len();
+            *size = handle::checked(state, i, "FMUstate")?.state().to_bytes()?.len();
             Ok(fmi2::OK)
         })
     }
@@ -447,11 +455,8 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     size: usize,
 ) -> Status {
     unsafe {
-        guard(c, "fmi2SerializeFMUstate", |_| {
-            if state.is_null() {
-                return Err(error("FMUstate is NULL"));
-            }
-            let data = (*(state as *const SavedState)).to_bytes();
+        guard(c, "fmi2SerializeFMUstate", |i| {
+            let data = handle::checked(state, i, "FMUstate")?.state().to_bytes()?;
             if size < data.len() {
                 return Err(error(format!(
                     "the buffer holds {size} bytes; the state needs {} (fmi2SerializedFMUstateSize)",
@@ -474,17 +479,12 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     state: *mut FmuState,
 ) -> Status {
     unsafe {
-        guard(c, "fmi2DeSerializeFMUstate", |_| {
+        guard(c, "fmi2DeSerializeFMUstate", |i| {
             if state.is_null() {
                 return Err(error("FMUstate is NULL"));
             }
             let saved = SavedState::from_bytes(slice(bytes as *const u8, size, "serializedState")?)?;
-            if (*state).is_null() {
-                *state = Box::into_raw(Box::new(saved)) as FmuState;
-            } else {
-                *((*state) as *mut SavedState) = saved;
-            }
-            Ok(fmi2::OK)
+            store_state(i, state, saved)
         })
     }
 }

@@ -99,15 +99,17 @@ pub struct SavedState {
 const STATE_MAGIC: &[u8; 8] = b"CLBMFMU1";
 
 impl SavedState {
-    /// The serialized form: magic, header length (u32 LE), header JSON, solver snapshot.
-    pub fn to_bytes(&self) -> Vec<u8> {
-        let header = serde_json::to_vec(self).expect("state header serialises");
-        let mut out = Vec::with_capacity(12 + header.len() + self.snapshot.len());
+    /// The serialized form: magic, header length (u32 LE), header JSON, solver snapshot;
+    /// an fmi2Error when the buffer cannot be allocated.
+    pub fn to_bytes(&self) -> R<Vec<u8>> {
+        let header = serde_json::to_vec(self).map_err(|e| error(format!("state header: {e}")))?;
+        let mut out = capsule_lbm::error::try_with_capacity(12 + header.len() + self.snapshot.len(), "the state")
+            .map_err(|e| error(e.message()))?;
         out.extend_from_slice(STATE_MAGIC);
         out.extend_from_slice(&(header.len() as u32).to_le_bytes());
         out.extend_from_slice(&header);
         out.extend_from_slice(&self.snapshot);
-        out
+        Ok(out)
     }
 
     /// Reads [`SavedState::to_bytes`]; refuses bytes of another FMU build.
@@ -158,11 +160,11 @@ impl Instance {
         }
     }
 
-    /// Logs `message` through the host's logger. Errors are always passed on; warnings and
-    /// events only with logging on and their category enabled.
+    /// Logs `message` through the host's logger. Discards and errors are always passed on;
+    /// warnings and events only with logging on and their category enabled.
     pub fn log(&self, status: Status, message: &str) {
         let category = category_of(status);
-        if status < fmi2::ERROR
+        if status < fmi2::DISCARD
             && !(self.logging_on && (self.categories.is_empty() || self.categories.iter().any(|c| c == category)))
         {
             return;
@@ -397,6 +399,12 @@ impl Instance {
         let dt = (current + h - self.start_time - sim.observables().time).max(0.0);
         match sim.advance(dt) {
             Ok(()) => Ok(()),
+            // Refused before any lattice step (e.g. more steps than a call may run): the
+            // slave stays at `t` and may take another step.
+            Err(e) if e.kind() == ErrorKind::InvalidInput => Err(Failure {
+                status: fmi2::DISCARD,
+                message: format!("the step from t = {t} to {} was refused: {}", current + h, e.message()),
+            }),
             Err(e) => {
                 self.mode = Mode::Error;
                 if e.kind() == ErrorKind::Unstable {
@@ -613,6 +621,39 @@ mod tests {
     }
 
     #[test]
+    fn threads_sizes_the_instance_pool() {
+        let threads = vars::by_name("threads").unwrap().vr();
+        for (given, want) in [(1, 1), (3, 3)] {
+            let mut a = Instance::new("a", quiet(), false, None);
+            tiny(&mut a);
+            a.set_integer(threads, given).unwrap();
+            a.enter_initialization().unwrap();
+            a.exit_initialization().unwrap();
+            assert_eq!(a.sim.as_ref().unwrap().scene().threads, want);
+        }
+        let mut a = Instance::new("a", quiet(), false, None);
+        a.set_integer(threads, 300).unwrap();
+        a.enter_initialization().unwrap();
+        let e = a.exit_initialization().unwrap_err();
+        assert!(e.message.contains("`threads` = 300"), "{}", e.message);
+    }
+
+    #[test]
+    fn a_step_past_the_call_bound_is_discarded_and_the_slave_goes_on() {
+        let mut a = Instance::new("a", quiet(), false, None);
+        tiny(&mut a);
+        a.enter_initialization().unwrap();
+        a.exit_initialization().unwrap();
+        // 1600 lattice steps per t*: h = 1e7 implies 1.6e10, over the 1e9 a call may run.
+        let e = a.do_step(0.0, 1e7).unwrap_err();
+        assert_eq!(e.status, fmi2::DISCARD);
+        assert!(e.message.contains("refused") && e.message.contains("at most 1e9 per call"), "{}", e.message);
+        assert_eq!(a.last_successful_time(), 0.0);
+        a.do_step(0.0, 0.01).unwrap();
+        assert_eq!(a.sim.as_ref().unwrap().observables().steps, 16);
+    }
+
+    #[test]
     fn state_round_trip_through_bytes() {
         let mut a = Instance::new("a", quiet(), false, None);
         tiny(&mut a);
@@ -620,7 +661,7 @@ mod tests {
         a.exit_initialization().unwrap();
         a.do_step(0.0, 0.05).unwrap();
         let saved = a.get_state().unwrap();
-        let bytes = saved.to_bytes();
+        let bytes = saved.to_bytes().unwrap();
         let back = SavedState::from_bytes(&bytes).unwrap();
         assert_eq!(back, saved);
         let dxz = vars::by_name("D_xz").unwrap().vr();

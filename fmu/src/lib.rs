@@ -6,6 +6,7 @@ capsule_lbm_fmu: the FMI 2.0 Co-Simulation FMU of capsule-lbm, a thin shell over
 - [`values`]: parameter values and the scene JSON built from them.
 - [`xml`]: modelDescription.xml, documentation/index.html and the GUID, from the table.
 - [`instance`]: one instance's state machine, in safe Rust.
+- [`handle`]: the tagged `fmi2FMUstate` handles, checked before use.
 - [`exports`]: the 34 `fmi2…` C functions, each inside a panic boundary.
 - [`fmi2`]: the FMI 2.0 C types, written from the standard.
 
@@ -16,6 +17,7 @@ capsule_lbm_fmu: the FMI 2.0 Co-Simulation FMU of capsule-lbm, a thin shell over
 
 pub mod exports;
 pub mod fmi2;
+pub mod handle;
 pub mod instance;
 pub mod values;
 pub mod vars;

@@ -34,8 +34,12 @@ pub enum Id {
     TracePath,
     WallVelocity,
     PressureDrop,
-    /// An output of the core's table (`Var::output` says which); always after the others.
+    /// An output of the core's table (`Var::output` says which); after the parameters and
+    /// inputs above.
     Output,
+    /// Parameters added after the outputs, so that the outputs keep their value references;
+    /// each discriminant is its value reference (checked by `value_reference_is_the_position`).
+    Threads = 27,
 }
 
 /// FMI 2.0 causality.
@@ -303,8 +307,19 @@ const PARAMETERS_AND_INPUTS: &[Var] = &[
     },
 ];
 
-/// Every variable: the parameters, the inputs, then the outputs of the core's table that
-/// the FMU has (`Output::fmu`), in table order.
+/// The parameters added after the outputs (see [`Id::Threads`]).
+const LATER_PARAMETERS: &[Var] = &[param(
+    Id::Threads,
+    "threads",
+    Start::Integer(0),
+    None,
+    Zero,
+    Some("threads"),
+    "each instance runs its own pool of this many worker threads (give 1 when a master runs many instances at once)",
+)];
+
+/// Every variable: the parameters, the inputs, the outputs of the core's table that the
+/// FMU has (`Output::fmu`), in table order, then [`LATER_PARAMETERS`].
 pub static VARS: LazyLock<Vec<Var>> = LazyLock::new(|| {
     let mut vars = PARAMETERS_AND_INPUTS.to_vec();
     for (i, o) in OUTPUTS.iter().enumerate().filter(|(_, o)| o.fmu) {
@@ -322,6 +337,7 @@ pub static VARS: LazyLock<Vec<Var>> = LazyLock::new(|| {
             description: o.doc,
         });
     }
+    vars.extend_from_slice(LATER_PARAMETERS);
     vars
 });
 
@@ -371,6 +387,12 @@ mod tests {
     }
 
     #[test]
+    fn later_parameters_follow_the_outputs() {
+        assert_eq!(by_name("threads").map(|v| (v.vr, v.causality)), Some((27, Parameter)));
+        assert_eq!(VARS.iter().rposition(|v| v.causality == Output), Some(26));
+    }
+
+    #[test]
     fn output_value_references_are_stable() {
         // Hosts keep value references; the outputs of FMU 0.1.0 keep theirs.
         let old = [
@@ -416,6 +438,7 @@ mod tests {
                 "scene" => r#"{"scene":"shear"}"#.to_string(),
                 "shape" => r#"{"shape":"sphere"}"#.to_string(),
                 "mesh_level" => r#"{"mesh_level":2}"#.to_string(),
+                "threads" => r#"{"threads":1}"#.to_string(),
                 k => format!(r#"{{"{k}":0.5}}"#),
             };
             capsule_lbm::SceneConfig::from_json(Some(&json)).unwrap_or_else(|e| panic!("{v}: {e}"));

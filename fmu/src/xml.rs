@@ -29,7 +29,10 @@ pub const VERSION: &str = env!("CARGO_PKG_VERSION");
 
 /// Log categories the FMU reports under (fmi2SetDebugLogging selects them).
 pub const LOG_CATEGORIES: &[(&str, &str)] = &[
-    ("logStatusError", "Errors: invalid parameters or inputs, blow-ups, calls in the wrong state"),
+    (
+        "logStatusError",
+        "Errors and discards: invalid parameters or inputs, refused steps, blow-ups, calls in the wrong state",
+    ),
     ("logStatusWarning", "Warnings"),
     ("logEvents", "Progress: the scene JSON built at initialization, trace open and close"),
 ];
@@ -135,7 +138,7 @@ fn body() -> String {
     let _ = writeln!(w, "    </Outputs>");
     let initial_deps: Vec<String> = VARS
         .iter()
-        .filter(|v| v.causality == Causality::Parameter && v.id != Id::TracePath)
+        .filter(|v| v.causality == Causality::Parameter && !matches!(v.id, Id::TracePath | Id::Threads))
         .map(|v| v.index().to_string())
         .collect();
     let _ = writeln!(w, "    <InitialUnknowns>");

@@ -40,9 +40,12 @@ class Simulation:
     def step(self, dt: float) -> None:
         """Advance scene time t* by ``dt`` in whole lattice steps (remainder carried).
 
-        Raises ValueError for NaN/inf/negative dt, UnstableError on a blow-up."""
+        Raises ValueError for NaN/inf/negative dt, UnstableError on a blow-up, and
+        KeyboardInterrupt on Ctrl-C (signals are checked between lattice steps; the steps
+        done are kept and the time matches them)."""
     def run_steps(self, n: int) -> None:
-        """Run ``n`` lattice steps. Raises ValueError for n < 0, UnstableError on a blow-up."""
+        """Run ``n`` lattice steps. Raises ValueError for n < 0, UnstableError on a blow-up,
+        KeyboardInterrupt on Ctrl-C (as ``step``)."""
     def set_wall_velocity(self, ratio: float) -> None:
         """Wall speed as a ratio of the nominal u_w (shear). ValueError for NaN or out of range."""
     def set_pressure_drop(self, ratio: float) -> None:

@@ -12,6 +12,7 @@ import os
 import re
 import shutil
 import subprocess
+import time
 import zipfile
 from pathlib import Path
 
@@ -27,6 +28,7 @@ from fmpy.fmi2 import (
     fmi2CallbackFreeMemoryTYPE,
     fmi2CallbackFunctions,
     fmi2CallbackLoggerTYPE,
+    fmi2FMUstate,
     fmi2LastSuccessfulTime,
     fmi2Terminated,
 )
@@ -166,14 +168,14 @@ def trajectory(inst, n, h):
 def test_fmpy_validate_passes(fmu_path, md, unzipdir):
     assert validate_fmu(str(fmu_path)) == []
     names = {v.name: v for v in md.modelVariables}
-    params = "scene shape radius G Re viscosity_ratio C_a C_A C_V mesh_level Lx Ly Lz offset_z nu trace_path".split()
+    params = "scene shape radius G Re viscosity_ratio C_a C_A C_V mesh_level Lx Ly Lz offset_z nu trace_path threads".split()
     assert [n for n in names if names[n].causality == "parameter"] == params
     assert [n for n in names if names[n].causality == "input"] == ["wall_velocity", "pressure_drop"]
     assert [n for n in names if names[n].causality == "output"] == OUTPUTS
     assert names["wall_velocity"].start == "1" and names["pressure_drop"].start == "1"
     for n in ["scene", "shape", "trace_path"]:
         assert names[n].type == "String"
-    for n in ["mesh_level", "Lx", "Ly", "Lz"]:
+    for n in ["mesh_level", "Lx", "Ly", "Lz", "threads"]:
         assert names[n].type == "Integer"
     cs = md.coSimulation
     assert cs.canHandleVariableCommunicationStepSize and cs.canGetAndSetFMUstate and cs.canSerializeFMUstate
@@ -385,6 +387,71 @@ def test_invalid_input_and_blow_up_are_errors(unzipdir, md):
     with pytest.raises(FMICallException):
         b.slave.doStep(currentCommunicationPoint=b.time, communicationStepSize=0.05)
     b.close()
+
+
+def test_threads_one_and_two_give_the_same_bits(unzipdir, md):
+    """Each instance runs its own pool of `threads` workers; the results do not depend on it."""
+    runs = []
+    for n in (1, 2):
+        i = Instance(unzipdir, md, name=f"threads{n}")
+        i.init(**TINY, threads=n)
+        runs.append(trajectory(i, 3, 0.05))
+        i.close()
+    assert np.array_equal(runs[0], runs[1])
+    assert runs[0][-1][0] > 0
+
+
+def test_a_step_past_the_call_bound_is_discarded_with_its_reason(unzipdir, md):
+    """h = 1e7 implies 1.6e10 lattice steps, over the 1e9 one call may run: fmi2Discard at once
+    (logged even with logging off), the slave stays at its time and steps on."""
+    i = Instance(unzipdir, md)
+    i.init(**TINY)
+    t0 = time.monotonic()
+    with pytest.raises(FMICallException) as e:
+        i.slave.doStep(currentCommunicationPoint=0.0, communicationStepSize=1e7)
+    assert time.monotonic() - t0 < 5.0
+    assert e.value.status == 2
+    assert any("refused" in m and "at most 1e9 per call" in m for _, _, m in i.messages), i.messages
+    assert i.slave.getRealStatus(fmi2LastSuccessfulTime) == 0.0
+    i.step(0.05)
+    assert i.get("D_xz")[0] > 0
+    i.close()
+
+
+def test_foreign_and_stale_state_pointers_are_refused(unzipdir, md):
+    """fmi2FMUstate handles carry a tag and their instance: garbage, another instance's handle
+    and a freed handle are refused with a logged reason instead of being used."""
+    i = Instance(unzipdir, md)
+    i.init(**TINY)
+    garbage = ctypes.create_string_buffer(b"\x55" * 256)
+    foreign = fmi2FMUstate(ctypes.addressof(garbage))
+    size = ctypes.c_size_t()
+    for call in (
+        lambda: i.slave.setFMUstate(foreign),
+        lambda: i.slave.fmi2SerializedFMUstateSize(i.slave.component, foreign, ctypes.byref(size)),
+        lambda: i.slave.serializeFMUstate(foreign),
+        lambda: i.slave.freeFMUstate(foreign),
+    ):
+        with pytest.raises(FMICallException):
+            call()
+    assert sum("not a live FMU state" in m and "0x5555555555555555" in m for m in i.errors()) == 4, i.errors()
+    state = i.slave.getFMUstate()
+    stale = fmi2FMUstate(state.value)
+    i.slave.freeFMUstate(state)
+    with pytest.raises(FMICallException):
+        i.slave.setFMUstate(stale)
+    assert any("not a live FMU state" in m for m in i.errors()[4:]), i.errors()
+    # (fmpy's logger proxy goes to the latest instance's log from here on.)
+    state = i.slave.getFMUstate()
+    j = Instance(unzipdir, md, name="other")
+    j.init(**TINY)
+    with pytest.raises(FMICallException):
+        j.slave.setFMUstate(state)
+    assert any("belongs to another instance" in m for m in j.errors()), j.errors()
+    i.slave.freeFMUstate(state)
+    i.step(0.05)  # the instance is unharmed
+    i.close()
+    j.close()
 
 
 def test_wrong_guid_is_refused(unzipdir, md):
