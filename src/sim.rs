@@ -665,10 +665,11 @@ impl Simulation {
         self.fluid.grid().n
     }
 
-    /// A copy of the velocity at every real node, C order `(x, y, z, component)`.
-    pub fn velocity_field(&self) -> Vec<f64> {
+    /// A copy of the velocity at every real node, C order `(x, y, z, component)`, or an
+    /// out-of-memory error.
+    pub fn velocity_field(&self) -> Result<Vec<f64>> {
         let [nx, ny, nz] = self.fluid.grid().n;
-        let mut out = Vec::with_capacity(nx * ny * nz * 3);
+        let mut out = try_with_capacity(nx * ny * nz * 3, "a copy of the velocity field")?;
         for x in 0..nx {
             for y in 0..ny {
                 for z in 0..nz {
@@ -676,16 +677,17 @@ impl Simulation {
                 }
             }
         }
-        out
+        Ok(out)
     }
 
-    /// A copy of φ at every real node, C order `(x, y, z)`, when φ is computed.
-    pub fn phi_field(&self) -> Option<Vec<f64>> {
+    /// A copy of φ at every real node, C order `(x, y, z)`, when φ is computed; an
+    /// out-of-memory error when the copy cannot be allocated.
+    pub fn phi_field(&self) -> Result<Option<Vec<f64>>> {
         if !self.fluid.has_phase() {
-            return None;
+            return Ok(None);
         }
         let [nx, ny, nz] = self.fluid.grid().n;
-        let mut out = Vec::with_capacity(nx * ny * nz);
+        let mut out = try_with_capacity(nx * ny * nz, "a copy of φ")?;
         for x in 0..nx {
             for y in 0..ny {
                 for z in 0..nz {
@@ -693,7 +695,7 @@ impl Simulation {
                 }
             }
         }
-        Some(out)
+        Ok(Some(out))
     }
 
     /// The plane `y = j` (real node index): velocity, C order `(x, z, component)`, and φ

@@ -23,7 +23,7 @@ const SCENES: [&str; 3] = [
 fn run(json: &str) -> Vec<u64> {
     let mut s = Simulation::from_json(Some(json)).expect("scene");
     s.run_steps(40).expect("steps");
-    let mut bits: Vec<u64> = s.velocity_field().iter().map(|v| v.to_bits()).collect();
+    let mut bits: Vec<u64> = s.velocity_field().unwrap().iter().map(|v| v.to_bits()).collect();
     let o = s.observables();
     bits.extend([o.d_xz, o.area, o.volume, o.max_velocity].map(f64::to_bits));
     bits.extend(s.vertices().iter().flat_map(|p| [p.x, p.y, p.z]).map(f64::to_bits));

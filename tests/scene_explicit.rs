@@ -45,7 +45,7 @@ fn the_explicit_scene_runs_bit_for_bit_the_same() {
     a.run_steps(40).unwrap();
     b.run_steps(40).unwrap();
     let bits = |v: Vec<f64>| v.into_iter().map(f64::to_bits).collect::<Vec<_>>();
-    assert_eq!(bits(a.velocity_field()), bits(b.velocity_field()));
+    assert_eq!(bits(a.velocity_field().unwrap()), bits(b.velocity_field().unwrap()));
     assert_eq!(a.vertices(), b.vertices());
     assert_eq!(format!("{:?}", a.observables()), format!("{:?}", b.observables()));
     assert!(a.observables().d_xz > 0.0);

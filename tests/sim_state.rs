@@ -53,7 +53,7 @@ fn restored_snapshot_continues_bit_for_bit_with_any_thread_count() {
     c.set_wall_velocity(0.5).unwrap();
     c.advance(0.05).unwrap();
     assert_eq!(bits(a.observables()), bits(c.observables()));
-    assert_eq!(a.velocity_field(), c.velocity_field());
+    assert_eq!(a.velocity_field().unwrap(), c.velocity_field().unwrap());
 }
 
 #[test]
@@ -80,7 +80,7 @@ fn f32_snapshot_keeps_its_precision_and_continues_bit_for_bit() {
     assert_eq!(b.snapshot().unwrap(), state, "restore → snapshot reproduces the bytes");
     b.advance(0.05).unwrap();
     assert_eq!(bits(a.observables()), bits(b.observables()));
-    assert_eq!(a.velocity_field(), b.velocity_field());
+    assert_eq!(a.velocity_field().unwrap(), b.velocity_field().unwrap());
     let mut c = sim_in(1, Precision::F32);
     c.restore_into(&state).unwrap();
     c.advance(0.05).unwrap();

@@ -24,8 +24,8 @@ fn fingerprint(s: &Simulation) -> Vec<u64> {
     let i = s.inputs();
     let mut f = bits(s.observables());
     f.extend([i.wall_velocity.to_bits(), i.pressure_drop.to_bits()]);
-    f.extend(s.velocity_field().into_iter().map(f64::to_bits));
-    f.extend(s.phi_field().unwrap_or_default().into_iter().map(f64::to_bits));
+    f.extend(s.velocity_field().unwrap().into_iter().map(f64::to_bits));
+    f.extend(s.phi_field().unwrap().unwrap_or_default().into_iter().map(f64::to_bits));
     f.extend(s.vertices().iter().flat_map(|p| [p.x, p.y, p.z]).map(f64::to_bits));
     f
 }

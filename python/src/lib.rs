@@ -429,7 +429,7 @@ impl PySimulation {
     /// C order, index [x, y, z, component]. (nx, ny, nz) = field_shape, which includes the
     /// wall nodes on walled axes. A copy.
     fn velocity<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let (data, [x, y, z]) = self.detached(py, |s| Ok((s.velocity_field(), s.field_shape())))?;
+        let (data, [x, y, z]) = self.detached(py, |s| Ok((s.velocity_field()?, s.field_shape())))?;
         array_f64(py, data, &[x, y, z, 3])
     }
 
@@ -438,7 +438,7 @@ impl PySimulation {
     /// The order parameter φ at every real node, shape (nx, ny, nz), float64, a copy; None
     /// when the phase field is not computed (viscosity_ratio 1 and phase_field not "on").
     fn phi<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
-        let (data, [x, y, z]) = self.detached(py, |s| Ok((s.phi_field(), s.field_shape())))?;
+        let (data, [x, y, z]) = self.detached(py, |s| Ok((s.phi_field()?, s.field_shape())))?;
         data.map(|d| array_f64(py, d, &[x, y, z])).transpose()
     }
 

@@ -44,7 +44,8 @@ int main(void) {
     CHECK(strcmp(capsule_status_str(-42), "unknown status") == 0, "%s", capsule_status_str(-42));
     CHECK(CAPSULE_STATUS_NULL_ARGUMENT == -1 && CAPSULE_STATUS_INVALID_ARGUMENT == -2 &&
               CAPSULE_STATUS_UNSTABLE == -3 && CAPSULE_STATUS_WRONG_STATE == -4 &&
-              CAPSULE_STATUS_IO == -5 && CAPSULE_STATUS_PANIC == -6,
+              CAPSULE_STATUS_IO == -5 && CAPSULE_STATUS_PANIC == -6 &&
+              CAPSULE_STATUS_CANCELLED == -7 && CAPSULE_STATUS_OUT_OF_MEMORY == -8,
           "status numbers changed");
 
     /* Malformed JSON, unknown key, out-of-range value, wrong type. */
@@ -91,6 +92,15 @@ int main(void) {
     rc = capsule_do_step(sim, -1.0);
     CHECK(rc == CAPSULE_STATUS_INVALID_ARGUMENT && strstr(capsule_last_error(sim), "`dt`"), "%d %s",
           rc, capsule_last_error(sim));
+    {
+        /* The full message's length, like strlen: a buffer of len + 1 bytes holds it. */
+        size_t len = 0;
+        CHECK(capsule_last_error_length(sim, &len) == CAPSULE_STATUS_OK &&
+                  len == strlen(capsule_last_error(sim)) && len > 20,
+              "len %zu for %s", len, capsule_last_error(sim));
+        CHECK(capsule_last_error_length(sim, NULL) == CAPSULE_STATUS_NULL_ARGUMENT, "NULL len");
+    }
+    CHECK(capsule_cancel(sim) == CAPSULE_STATUS_OK, "a cancel while nothing runs");
     xyz[2] = 99.0;
     rc = capsule_sample_velocity(sim, xyz, u);
     CHECK(rc == CAPSULE_STATUS_INVALID_ARGUMENT && u[0] == -7.0, "rc %d u %g", rc, u[0]);
