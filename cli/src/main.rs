@@ -7,6 +7,8 @@ use clap::{Parser, Subcommand};
 use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 /// Lattice-Boltzmann simulation of a capsule with a viscoelastic membrane in shear or
 /// square-pipe flow (Inamuro's lattice kinetic scheme, D3Q15).
@@ -104,6 +106,14 @@ enum TraceCommand {
         #[arg(long)]
         recover: bool,
     },
+    /// Rewrite a trace cut short (a killed writer, a truncated copy) into a complete, indexed
+    /// MCAP file holding every whole message it still has, and print what was kept and dropped.
+    Recover {
+        /// The cut MCAP trace.
+        input: PathBuf,
+        /// The MCAP file to write (may be the input).
+        output: PathBuf,
+    },
     /// Write the outputs and inputs as a CSV table.
     Export {
         /// The MCAP trace.
@@ -162,10 +172,18 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
                 let opts = trace::TraceOptions { mesh_interval, slice_interval, flush_interval_s: flush_interval };
                 trace::open(&mut sim, p, &opts)?;
             }
-            let result = run_scene(&mut sim, time, interval, out, quiet);
+            let stop = StopSignal::install()?;
+            let result = run_scene(&mut sim, time, interval, out, quiet, &stop);
             let closed = trace::close(&mut sim);
             result.and(closed)?;
-            Ok(ExitCode::SUCCESS)
+            match stop.received() {
+                None => Ok(ExitCode::SUCCESS),
+                Some(sig) => {
+                    let finished = if trace_path.is_some() { "; the trace is finished" } else { "" };
+                    eprintln!("capsule-lbm: stopped by signal {sig} at t* = {}{finished}", sim.observables().time);
+                    Ok(ExitCode::from(128 + sig as u8))
+                }
+            }
         }
         Command::Scene { scene, set, derived } => {
             let s = Scene::resolve(load_config(scene.as_deref(), &set)?)?;
@@ -209,6 +227,11 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
         }
         Command::Trace { command: TraceCommand::Info { trace: path, recover } } => {
             print!("{}", trace::Trace::read(&path, recover)?.info());
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Trace { command: TraceCommand::Recover { input, output } } => {
+            let r = trace::recover(&input, &output)?;
+            println!("recovered {} into {}: {r}", input.display(), output.display());
             Ok(ExitCode::SUCCESS)
         }
         Command::Trace { command: TraceCommand::Export { trace: path, csv, recover } } => {
@@ -274,12 +297,44 @@ fn output_times(time: f64, interval: f64) -> Result<Vec<f64>, Error> {
     Ok((1..=n).map(|k| if k == n { time } else { decimal(k as f64 * interval) }).collect())
 }
 
+/// SIGINT and SIGTERM caught for `run`: the first sets a flag that the run checks before each
+/// output time, so that it stops there and finishes its CSV and trace; a second one while the
+/// run is stopping exits at once with the shell's status for the signal.
+struct StopSignal {
+    signal: Arc<AtomicUsize>,
+}
+
+impl StopSignal {
+    fn install() -> Result<Self, Error> {
+        use signal_hook::consts::{SIGINT, SIGTERM};
+        let signal = Arc::new(AtomicUsize::new(0));
+        let stopping = Arc::new(AtomicBool::new(false));
+        let failed = |e: std::io::Error| Error::new(capsule_lbm::ErrorKind::Io, format!("signal handler: {e}"));
+        for sig in [SIGINT, SIGTERM] {
+            // Handlers run in the order they are registered: the exit checks the flag first.
+            signal_hook::flag::register_conditional_shutdown(sig, 128 + sig, Arc::clone(&stopping)).map_err(failed)?;
+            signal_hook::flag::register(sig, Arc::clone(&stopping)).map_err(failed)?;
+            signal_hook::flag::register_usize(sig, Arc::clone(&signal), sig as usize).map_err(failed)?;
+        }
+        Ok(Self { signal })
+    }
+
+    /// The signal received, if any.
+    fn received(&self) -> Option<i32> {
+        match self.signal.load(Ordering::Relaxed) {
+            0 => None,
+            s => Some(s as i32),
+        }
+    }
+}
+
 fn run_scene(
     sim: &mut Simulation,
     time: f64,
     interval: f64,
     mut out: Box<dyn Write>,
     quiet: bool,
+    stop: &StopSignal,
 ) -> Result<(), Error> {
     let times = output_times(time, interval)?;
     let bar = if quiet { indicatif::ProgressBar::hidden() } else { indicatif::ProgressBar::new(times.len() as u64) };
@@ -294,6 +349,9 @@ fn run_scene(
     let started = std::time::Instant::now();
     let mut result = Ok(());
     for (k, &t) in times.iter().enumerate() {
+        if stop.received().is_some() {
+            break;
+        }
         if let Err(e) = sim.advance_to(t) {
             result = Err(e);
             break;

@@ -18,7 +18,7 @@ on Foxglove's time axis. Messages are written in time order.
 **Files.** zstd chunks of at most [`writer::CHUNK_SIZE`] bytes, also flushed whenever
 `flush_interval_s` of wall clock has passed at a communication step, so a killed writer leaves
 a file that [`Trace::read`] with `recover` (or any MCAP stream reader) reads up to its last
-complete chunk.
+complete chunk, and [`recover`] rewrites into a complete, indexed file.
 
 **Replay.** [`replay`] rebuilds the scene from `/scene`, re-applies the inputs in their recorded
 order and compares every recorded output bit for bit; the fixed-order reductions of the
@@ -27,12 +27,14 @@ kernels make that hold across thread counts.
 
 mod messages;
 mod read;
+mod recover;
 pub mod schema;
 pub mod writer;
 
 pub use messages::{InputsMsg, OutputsMsg, STEP_WALL_CLOCK, SceneMsg};
 pub use read::{ChannelInfo, Divergence, Event, RawMessage, ReplayReport, Trace, exact_step, replay};
 pub use read::{csv_cell, shortest};
+pub use recover::{Recovered, recover};
 
 use crate::error::{Error, Result};
 use crate::sim::Simulation;

@@ -86,14 +86,7 @@ impl McapRecorder {
         };
         let io = |e: &dyn std::fmt::Display| Error::new(ErrorKind::Io, format!("trace {}: {e}", path.display()));
         let file = File::create(path).map_err(|e| io(&e))?;
-        let opts = mcap::WriteOptions::new()
-            .compression(Some(mcap::Compression::Zstd))
-            .chunk_size(Some(CHUNK_SIZE))
-            // Compress on the calling thread: chunks are small, and the cores belong to the solver.
-            .compression_threads(0)
-            .profile("")
-            .library(format!("capsule-lbm {}", env!("CARGO_PKG_VERSION")));
-        let mut w = opts.create(BufWriter::new(file)).map_err(|e| io(&e))?;
+        let mut w = write_options().create(BufWriter::new(file)).map_err(|e| io(&e))?;
         let mut channel = |topic: &str, name: &str, s: Value| -> Result<u16> {
             let data = serde_json::to_vec(&s).expect("schema serialises");
             let sid = w.add_schema(name, "jsonschema", &data).map_err(|e| io(&e))?;
@@ -239,6 +232,18 @@ impl McapRecorder {
             }],
         })
     }
+}
+
+/// The MCAP options of every file written: zstd chunks of at most [`CHUNK_SIZE`] bytes,
+/// compressed on the calling thread, no profile, this library's name and version.
+pub fn write_options() -> mcap::WriteOptions {
+    mcap::WriteOptions::new()
+        .compression(Some(mcap::Compression::Zstd))
+        .chunk_size(Some(CHUNK_SIZE))
+        // Compress on the calling thread: chunks are small, and the cores belong to the solver.
+        .compression_threads(0)
+        .profile("")
+        .library(format!("capsule-lbm {}", env!("CARGO_PKG_VERSION")))
 }
 
 /// Whether a message is due at time `t` for a channel recorded every `interval` (0: always)

@@ -303,3 +303,73 @@ def test_killed_writer_file_reads_to_last_complete_chunk(tmp_path):
     info = cli("trace", "info", path, "--recover").stdout
     assert f"outputs: {len(outputs)}," in info
     assert "bit-identical" in cli("replay", path, "--recover").stdout
+
+
+def start_long_run(scene, path):
+    """A long traced run, returned once a few chunks must have been flushed."""
+    p = subprocess.Popen([str(BIN), "run", str(scene), "--time", "1000", "--interval", "0.05", "--quiet",
+                          "--csv", os.devnull, "--trace", str(path), "--flush-interval", "0.2"],
+                         stderr=subprocess.PIPE, text=True)
+    start = time.time()
+    while time.time() - start < 20 and (not path.exists() or path.stat().st_size < 30_000):
+        time.sleep(0.2)
+    return p
+
+
+def indexed_messages(path):
+    """The messages through the summary's chunk indexes (what `make_reader` does on a complete
+    file), with the summary's per-channel counts."""
+    with open(path, "rb") as f:
+        reader = make_reader(f, validate_crcs=True)
+        summary = reader.get_summary()
+        assert summary is not None and summary.chunk_indexes, f"{path}: no summary or chunk index"
+        counts = {summary.channels[c].topic: n for c, n in summary.statistics.channel_message_counts.items()}
+        msgs = [(c.topic, m.log_time, json.loads(m.data)) for _, c, m in reader.iter_messages()]
+    return msgs, counts
+
+
+@pytest.mark.parametrize("sig,status", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_a_signal_finishes_the_trace(tmp_path, sig, status):
+    if not BIN.exists():
+        pytest.skip(f"{BIN} not built")
+    scene = tmp_path / "scene.json"
+    scene.write_text(json.dumps(SCENE))
+    path = tmp_path / "stopped.mcap"
+    p = start_long_run(scene, path)
+    p.send_signal(sig)
+    _, err = p.communicate(timeout=60)
+    assert p.returncode == status, err
+    assert f"stopped by signal {int(sig)}" in err and "the trace is finished" in err
+    msgs, counts = indexed_messages(path)
+    outputs = [m for topic, _, m in msgs if topic == "/outputs"]
+    assert len(outputs) >= 2
+    assert [o["steps"] for o in outputs] == [80 * k for k in range(len(outputs))]
+    assert counts["/outputs"] == len(outputs) and counts["/inputs"] == len(outputs)
+    assert sum(counts.values()) == len(msgs)
+    assert "bit-identical" in cli("replay", path).stdout
+
+
+def test_recover_rewrites_a_killed_writers_file_into_the_head_of_a_full_run(tmp_path):
+    if not BIN.exists():
+        pytest.skip(f"{BIN} not built")
+    scene = tmp_path / "scene.json"
+    scene.write_text(json.dumps(SCENE))
+    killed, recovered = tmp_path / "killed.mcap", tmp_path / "recovered.mcap"
+    p = start_long_run(scene, killed)
+    p.send_signal(signal.SIGKILL)
+    p.communicate()
+    with open(killed, "rb") as f, pytest.raises(Exception):
+        make_reader(f).get_summary()  # no footer: an indexed reader cannot open it
+    out = cli("trace", "recover", killed, recovered).stdout
+    kept = int(out.split("kept ")[1].split()[0])
+    msgs, counts = indexed_messages(recovered)
+    assert len(msgs) == kept == sum(counts.values()) and kept > 5
+    # The same scene run without interruption past the recovered file's last message.
+    last = max(m["time"] for topic, _, m in msgs if topic == "/outputs")
+    full = tmp_path / "full.mcap"
+    cli("run", scene, "--time", round(last + 0.1, 10), "--interval", "0.05", "--quiet", "--csv", os.devnull,
+        "--trace", full)
+    reference, _ = indexed_messages(full)
+    wall = "step_wall_clock_s"
+    strip = [(t, lt, {k: v for k, v in m.items() if k != wall}) for t, lt, m in msgs]
+    assert strip == [(t, lt, {k: v for k, v in m.items() if k != wall}) for t, lt, m in reference[:kept]]
