@@ -411,6 +411,29 @@ fn check_count(name: &str, v: u64, lo: u64, hi: u64) -> Result<u64> {
     }
 }
 
+/// The domain of a scene without `domain`: 10R × 5R × 10R in shear, 8R × 4R × 4R in the pipe
+/// (R = `radius` rounded), 32³ periodic; an error naming `radius` when an axis would pass 4096.
+fn default_domain(kind: SceneKind, radius: f64) -> Result<[usize; 3]> {
+    let rr = radius.round() as usize;
+    let (length, longest) = match kind {
+        SceneKind::Shear => ([10 * rr, 5 * rr, 10 * rr], 10),
+        SceneKind::Pipe => ([8 * rr, 4 * rr, 4 * rr], 8),
+        SceneKind::Periodic => return Ok([32, 32, 32]),
+    };
+    if length.iter().all(|&l| (4..=4096).contains(&l)) {
+        return Ok(length);
+    }
+    let [x, y, z] = length;
+    Err(Error::out_of_range(
+        "radius",
+        short(radius),
+        &format!(
+            "the default domain {x} × {y} × {z} ({longest}R long) passes 4096 per axis: give `domain`, or `radius` ≤ {}",
+            4096 / longest
+        ),
+    ))
+}
+
 /// Refuses a pair of keys given together.
 fn exclusive(a: (&str, bool), b: (&str, bool)) -> Result<()> {
     if a.1 && b.1 {
@@ -504,18 +527,15 @@ impl Scene {
         let shape = c.shape.unwrap_or(if kind == SceneKind::Periodic { ShapeKind::None } else { ShapeKind::Sphere });
         let default_radius = if kind == SceneKind::Pipe { 16.0 } else { 12.0 };
         let radius = check("radius", c.radius.unwrap_or(default_radius), 1.0, 1e4, false)?;
-        let rr = radius.round() as usize;
         let length = match c.domain {
-            Some(d) => d,
-            None => match kind {
-                SceneKind::Shear => [10 * rr, 5 * rr, 10 * rr],
-                SceneKind::Pipe => [8 * rr, 4 * rr, 4 * rr],
-                SceneKind::Periodic => [32, 32, 32],
-            },
+            Some(d) => {
+                for (a, &l) in d.iter().enumerate() {
+                    check_count(&format!("domain[{a}]"), l as u64, 4, 4096)?;
+                }
+                d
+            }
+            None => default_domain(kind, radius)?,
         };
-        for (a, &l) in length.iter().enumerate() {
-            check_count(&format!("domain[{a}]"), l as u64, 4, 4096)?;
-        }
         let boundary = match kind {
             SceneKind::Shear => [Boundary::Periodic, Boundary::Periodic, Boundary::Wall],
             SceneKind::Pipe => [Boundary::Periodic, Boundary::Wall, Boundary::Wall],

@@ -28,7 +28,7 @@ echo "== [${SECONDS} s] Regenerate and compare: the C header, docs/scenes.md, th
 cargo test --release --workspace --test header --test generated
 
 echo "== [${SECONDS} s] Fast tier: unit tests, C ABI, traces, scenes, small flows"
-cargo test --release --workspace --lib --test cli --test killed_writer --test trace --test trace_recover --test scene_explicit \
+cargo test --release --workspace --lib --test cli --test killed_writer --test trace --test trace_recover --test fuzz_scene --test fuzz_state --test fuzz_trace --test scene_explicit \
   --test scene_errors --test scene_memory --test bounded_work --test state_checks --test sim_state \
   --test fluid_determinism --test fluid_dispatch --test membrane_forces --test membrane_mesh --test membrane_metrics
 if $fast; then

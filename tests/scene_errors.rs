@@ -127,3 +127,17 @@ fn input_messages_print_numbers_short_and_no_infinite_bound() {
     let e = p.set_wall_velocity(f64::NAN).unwrap_err();
     assert_eq!(e.message(), "parameter `wall_velocity` = NaN is out of range: finite");
 }
+
+#[test]
+fn a_radius_too_large_for_the_default_domain_is_named_not_the_domain() {
+    let e = error(r#"{"radius": 4096}"#);
+    assert_eq!(
+        e.message(),
+        "parameter `radius` = 4096 is out of range: the default domain 40960 × 20480 × 40960 (10R long) passes 4096 per axis: give `domain`, or `radius` ≤ 409"
+    );
+    let e = error(r#"{"scene": "pipe", "radius": 600}"#);
+    assert!(e.message().starts_with("parameter `radius` = 600") && e.message().contains("`radius` ≤ 512"), "{e}");
+    // With a domain given, the domain's own axes are checked by name.
+    let e = error(r#"{"radius": 4096, "domain": [5000, 40, 40]}"#);
+    assert!(e.message().starts_with("parameter `domain[0]` = 5000"), "{e}");
+}

@@ -108,15 +108,22 @@ impl Trace {
                 _ => None,
             })
             .unwrap_or_default();
+        let scan = super::recover::scan(buf, crate::config::memory_limit(None)?.bytes);
+        let mut stopped = None;
+        if let Some(damage) = scan.damage {
+            if !recover {
+                return Err(bad(path, format!("corrupt MCAP file: {damage}")));
+            }
+            stopped = Some(damage);
+        }
         let mut opts = mcap::read::Options::ValidateChunkCrcs.into();
         if recover {
             opts |= mcap::read::Options::IgnoreEndMagic;
         }
-        let stream = mcap::MessageStream::new_with_options(buf, opts)
+        let stream = mcap::MessageStream::new_with_options(&buf[..scan.end], opts)
             .map_err(|e| bad(path, format!("not a readable MCAP file: {e}")))?;
         let mut raw = Vec::new();
         let mut channels: BTreeMap<u16, ChannelInfo> = BTreeMap::new();
-        let mut stopped = None;
         for m in stream {
             match m {
                 Ok(m) => {
@@ -138,7 +145,7 @@ impl Trace {
                     });
                 }
                 Err(e) if recover => {
-                    stopped = Some(e.to_string());
+                    stopped.get_or_insert(e.to_string());
                     break;
                 }
                 Err(e) => return Err(bad(path, format!("corrupt MCAP file after {} messages: {e}", raw.len()))),

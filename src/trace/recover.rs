@@ -10,7 +10,7 @@ dropped whole and reading goes on after it. The output is written with the write
 */
 
 use super::writer;
-use crate::error::{Error, ErrorKind, Result};
+use crate::error::{Error, ErrorKind, Result, short};
 use mcap::records::{MessageHeader, op};
 use std::collections::BTreeMap;
 use std::io::Read as _;
@@ -62,11 +62,75 @@ struct Salvage {
 
 /// One record framed in `buf` at `at`: its opcode, its body and the offset after it; `None`
 /// when the record does not fit in `buf`.
-fn frame(buf: &[u8], at: usize) -> Option<(u8, &[u8], usize)> {
+pub(super) fn frame(buf: &[u8], at: usize) -> Option<(u8, &[u8], usize)> {
     let head = buf.get(at..at.checked_add(9)?)?;
     let len = usize::try_from(u64::from_le_bytes(head[1..9].try_into().ok()?)).ok()?;
     let end = (at + 9).checked_add(len)?;
     Some((head[0], buf.get(at + 9..end)?, end))
+}
+
+/// How far an MCAP file (whole or cut) reads safely: the offset of its first damaged
+/// top-level record (the file's length when there is none), and what is wrong there.
+pub(super) struct Scan {
+    /// Bytes before the first damaged record.
+    pub end: usize,
+    /// The damage, naming the record's offset.
+    pub damage: Option<String>,
+}
+
+/// Checks the top-level records of `buf` up to the data end: each must fit in the file, and
+/// each chunk must decompress to the size its header claims (at most `limit` bytes), match
+/// its CRC and hold whole records. The MCAP reader allocates what those lengths claim before
+/// it reads, so what follows the first damage must not reach it.
+pub(super) fn scan(buf: &[u8], limit: u64) -> Scan {
+    let mut at = mcap::MAGIC.len();
+    loop {
+        let damage = match frame(buf, at) {
+            None if at >= buf.len() => return Scan { end: at, damage: None },
+            None => "it runs past the end of the file".to_string(),
+            Some((op::DATA_END | op::FOOTER, _, _)) => return Scan { end: buf.len(), damage: None },
+            Some((op::CHUNK, body, next)) => match check_chunk(body, limit) {
+                Ok(()) => {
+                    at = next;
+                    continue;
+                }
+                Err(why) => why,
+            },
+            Some((_, _, next)) => {
+                at = next;
+                continue;
+            }
+        };
+        return Scan { end: at, damage: Some(format!("the record at byte {at}: {damage}")) };
+    }
+}
+
+/// Checks one whole chunk record's body (see [`scan`]).
+fn check_chunk(body: &[u8], limit: u64) -> std::result::Result<(), String> {
+    let word =
+        |r: std::ops::Range<usize>| body.get(r).map(|b| b.iter().rev().fold(0u64, |w, &x| w << 8 | u64::from(x)));
+    let (Some(claim), Some(crc), Some((compression, data))) = (word(16..24), word(24..28), chunk_data(body)) else {
+        return Err("a chunk with a cut header".into());
+    };
+    if claim > limit {
+        return Err(format!(
+            "a chunk that claims {} bytes uncompressed, above the memory limit of {}",
+            short(claim as f64),
+            short(limit as f64)
+        ));
+    }
+    let records = decompress(compression, data, claim).map_err(|e| e.message().to_string())?;
+    if records.len() as u64 != claim {
+        return Err(format!("a chunk that decompresses to {} bytes, not the {claim} of its header", records.len()));
+    }
+    if crc != 0 && u64::from(crc32fast::hash(&records)) != crc {
+        return Err("a chunk whose CRC does not match".into());
+    }
+    let mut at = 0;
+    while at < records.len() {
+        at = frame(&records, at).ok_or("a chunk whose last record runs past its end")?.2;
+    }
+    Ok(())
 }
 
 /// The compression and compressed bytes of a chunk record's body, which may be cut short.
