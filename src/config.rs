@@ -615,10 +615,16 @@ impl Scene {
         if peak > speed_limit(nu) {
             return Err(Error::invalid(format!(
                 "predicted peak speed |u| = {} exceeds the stable limit {} = 0.1 + 0.5·nu at nu = {}; \
-                 lower `Re` (or the drive) or raise `nu`",
+                 lower `Re` (or the drive) or raise `nu`{}",
                 short(peak),
                 short(speed_limit(nu)),
-                short(nu)
+                short(nu),
+                match kind {
+                    // u_w = Γ·Lz/2 at the shear rate that `Re` sets on the radius.
+                    SceneKind::Shear => ", or use a lower `domain` (Lz) or a larger `radius`",
+                    SceneKind::Pipe => ", or use a larger `domain` (Ly = Lz)",
+                    SceneKind::Periodic => "",
+                }
             )));
         }
         if kind != SceneKind::Periodic && drive_scale <= 0.0 {
@@ -651,7 +657,7 @@ impl Scene {
                 _ => "raise `Re` or `pressure_drop`",
             };
             return Err(Error::invalid(format!(
-                "the drive implies {} lattice steps per unit of t* (allowed at most {}); {keys}, or raise `nu` at a fixed `Re`",
+                "the drive implies {} lattice steps per unit of t* (allowed at most {}); {keys}, raise `nu` at a fixed `Re`, or use a smaller `radius`",
                 short(steps_per_time),
                 short(MAX_STEPS_PER_TIME)
             )));

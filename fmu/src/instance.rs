@@ -20,6 +20,7 @@ Life of an instance:
 use crate::fmi2::{self, CallbackFunctions, Status};
 use crate::values::{self, Value};
 use crate::vars::{self, Causality, Id, Type, VARS, Var};
+use capsule_lbm::error::short;
 use capsule_lbm::{ErrorKind, Simulation};
 use serde::{Deserialize, Serialize};
 use std::ffi::{CString, c_char};
@@ -384,7 +385,9 @@ impl Instance {
         self.require("fmi2DoStep", &[Mode::StepComplete])?;
         if !h.is_finite() || h < 0.0 || !current.is_finite() {
             return Err(error(format!(
-                "communicationStepSize = {h} at currentCommunicationPoint = {current}: both must be finite, h ≥ 0"
+                "communicationStepSize = {} at currentCommunicationPoint = {}: both must be finite, h ≥ 0",
+                short(h),
+                short(current)
             )));
         }
         let t = self.time();
@@ -401,12 +404,18 @@ impl Instance {
                 self.mode = Mode::Error;
                 if e.kind() == ErrorKind::Unstable {
                     Err(error(format!(
-                        "the simulation blew up in the step from t = {t} to {}: {}",
-                        current + h,
+                        "the simulation blew up in the step from t = {} to {}: {}",
+                        short(t),
+                        short(current + h),
                         e.message()
                     )))
                 } else {
-                    Err(error(format!("the step from t = {t} to {} failed: {}", current + h, e.message())))
+                    Err(error(format!(
+                        "the step from t = {} to {} failed: {}",
+                        short(t),
+                        short(current + h),
+                        e.message()
+                    )))
                 }
             }
         }
