@@ -156,6 +156,7 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             flush_interval,
         } => {
             output_times(time, interval)?;
+            let stop = StopSignal::install()?;
             let mut config = load_config(scene.as_deref(), &set)?;
             if threads.is_some() {
                 config.threads = threads;
@@ -172,7 +173,6 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
                 let opts = trace::TraceOptions { mesh_interval, slice_interval, flush_interval_s: flush_interval };
                 trace::open(&mut sim, p, &opts)?;
             }
-            let stop = StopSignal::install()?;
             let result = run_scene(&mut sim, time, interval, out, quiet, &stop);
             let closed = trace::close(&mut sim);
             result.and(closed)?;

@@ -2,7 +2,8 @@
 target/release/libcapsule_lbm.so), the FMU (fmpy on target/fmu/capsule_lbm.fmu) and the CLI
 (target/release/capsule-lbm), each classified as
 
-  clear     an error whose message names the key or parameter and fits in 256 bytes
+  clear     an error whose message names the key or parameter and fits in 256 bytes (both
+            after the name of the function that reports it)
   accepted  the input was taken (a valid edge value)
   unclear   an error whose message does not name it, or is longer than 256 bytes
   panic     a message that contains "panicked"
@@ -77,7 +78,7 @@ def verdict(case_id, ok, message, names):
     body = rest if sep and (head.startswith("fmi2") or head.startswith("capsule_")) else message
     if "panicked" in message:
         c = "panic"
-    elif len(body.encode()) <= MAX_MESSAGE and any(n in message for n in names):
+    elif len(body.encode()) <= MAX_MESSAGE and any(n in body for n in names):
         c = "clear"
     else:
         c = "unclear"
@@ -178,20 +179,9 @@ def capi_run(lib, spec, tmp):
             lib.capsule_state_size(sim, ctypes.byref(n))
             buf = ctypes.create_string_buffer(n.value)
             lib.capsule_state_save(sim, buf, n.value, ctypes.byref(n))
-            good = bytearray(buf.raw[:n.value])
-            kind = spec["state"]
-            if kind == "empty":
-                bad = b""
-            elif kind == "garbage":
-                bad = bytes(range(256)) * 8
-            elif kind == "truncated":
-                bad = bytes(good[: len(good) // 2])
-            elif kind == "flipped":
-                good[len(good) // 3] ^= 0x40
-                bad = bytes(good)
-            elif kind == "huge length":
-                good[12:20] = (2 ** 63).to_bytes(8, "little")
-                bad = bytes(good)
+            good, kind = buf.raw[:n.value], spec["state"]
+            if kind != "other scene":
+                bad = corrupt(good, kind)
             else:
                 st2, other = init(json.dumps({**TINY, "radius": 4}))
                 lib.capsule_state_size(other, ctypes.byref(n))
@@ -210,6 +200,22 @@ def capi_run(lib, spec, tmp):
     raise ValueError(spec)
 
 
+def corrupt(good, kind):
+    """Saved-state bytes damaged in one of the sweep's ways."""
+    good = bytearray(good)
+    if kind == "empty":
+        return b""
+    if kind == "garbage":
+        return bytes(range(256)) * 8
+    if kind == "truncated":
+        return bytes(good[: len(good) // 2])
+    if kind == "flipped":
+        good[len(good) // 3] ^= 0x40
+    elif kind == "huge length":
+        good[12:20] = (2 ** 63).to_bytes(8, "little")
+    return bytes(good)
+
+
 # -------------------------------------------------------------------------------- FMU worker
 
 FMU_REALS = ["radius", "G", "Re", "viscosity_ratio", "C_a", "C_A", "C_V", "offset_z", "nu"]
@@ -226,6 +232,8 @@ def fmu_cases():
             cases.append(("fmu", f"{p}={v}", {"set": p, "value": v, "names": [p, "domain"]}))
     for h in ["1e300", "nan", "inf", "-1", "-1e-300", "1e9"]:
         cases.append(("fmu", f"doStep h={h}", {"h": float(h), "names": ["h", "dt", "step"]}))
+    for kind in ["empty", "garbage", "truncated", "flipped", "huge length"]:
+        cases.append(("fmu", f"deSerializeFMUstate {kind}", {"state": kind, "names": ["state", "snapshot"]}))
     for v in ["/nonexistent/dir/t.mcap"]:
         cases.append(("fmu", f"trace_path={v}", {"set": "trace_path", "value": v, "names": ["trace_path"]}))
     return cases
@@ -276,6 +284,9 @@ class FmuWorker:
                     s.setString([v.valueReference], [str(x)])
             s.exitInitializationMode()
             s.doStep(currentCommunicationPoint=0.0, communicationStepSize=spec.get("h", 0.01))
+            if "state" in spec:
+                good = bytearray(s.serializeFMUstate(s.getFMUstate()))
+                s.setFMUstate(s.deSerializeFMUstate(corrupt(good, spec["state"])))
         except Exception:
             ok = False
         finally:

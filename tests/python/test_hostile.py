@@ -23,7 +23,7 @@ def test_no_crash_hang_panic_or_unclear_message():
             pytest.skip(f"{p} not built (cargo build --release --workspace; cargo fmu)")
     counts, report = sweep.sweep()
     defects = {f: r["defects"] for f, r in report.items() if r["defects"]}
-    assert counts["cases"] >= 300
+    assert counts["cases"] >= 500
     assert counts["clear"] + counts["accepted"] == counts["cases"], json.dumps(defects, indent=1, ensure_ascii=False)
     for f, r in report.items():
         assert r["clear"] > r["cases"] // 2, f"{f}: {r}"
