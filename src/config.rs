@@ -421,6 +421,29 @@ fn check_count(name: &str, v: u64, lo: u64, hi: u64) -> Result<u64> {
     }
 }
 
+/// The domain of a scene without `domain`: 10R × 5R × 10R in shear, 8R × 4R × 4R in the pipe
+/// (R = `radius` rounded), 32³ periodic; an error naming `radius` when an axis would pass 4096.
+fn default_domain(kind: SceneKind, radius: f64) -> Result<[usize; 3]> {
+    let rr = radius.round() as usize;
+    let (length, longest) = match kind {
+        SceneKind::Shear => ([10 * rr, 5 * rr, 10 * rr], 10),
+        SceneKind::Pipe => ([8 * rr, 4 * rr, 4 * rr], 8),
+        SceneKind::Periodic => return Ok([32, 32, 32]),
+    };
+    if length.iter().all(|&l| (4..=4096).contains(&l)) {
+        return Ok(length);
+    }
+    let [x, y, z] = length;
+    Err(Error::out_of_range(
+        "radius",
+        short(radius),
+        &format!(
+            "the default domain {x} × {y} × {z} ({longest}R long) passes 4096 per axis: give `domain`, or `radius` ≤ {}",
+            4096 / longest
+        ),
+    ))
+}
+
 /// Refuses a pair of keys given together.
 fn exclusive(a: (&str, bool), b: (&str, bool)) -> Result<()> {
     if a.1 && b.1 {
@@ -514,18 +537,15 @@ impl Scene {
         let shape = c.shape.unwrap_or(if kind == SceneKind::Periodic { ShapeKind::None } else { ShapeKind::Sphere });
         let default_radius = if kind == SceneKind::Pipe { 16.0 } else { 12.0 };
         let radius = check("radius", c.radius.unwrap_or(default_radius), 1.0, 1e4, false)?;
-        let rr = radius.round() as usize;
         let length = match c.domain {
-            Some(d) => d,
-            None => match kind {
-                SceneKind::Shear => [10 * rr, 5 * rr, 10 * rr],
-                SceneKind::Pipe => [8 * rr, 4 * rr, 4 * rr],
-                SceneKind::Periodic => [32, 32, 32],
-            },
+            Some(d) => {
+                for (a, &l) in d.iter().enumerate() {
+                    check_count(&format!("domain[{a}]"), l as u64, 4, 4096)?;
+                }
+                d
+            }
+            None => default_domain(kind, radius)?,
         };
-        for (a, &l) in length.iter().enumerate() {
-            check_count(&format!("domain[{a}]"), l as u64, 4, 4096)?;
-        }
         let boundary = match kind {
             SceneKind::Shear => [Boundary::Periodic, Boundary::Periodic, Boundary::Wall],
             SceneKind::Pipe => [Boundary::Periodic, Boundary::Wall, Boundary::Wall],
@@ -605,10 +625,16 @@ impl Scene {
         if peak > speed_limit(nu) {
             return Err(Error::invalid(format!(
                 "predicted peak speed |u| = {} exceeds the stable limit {} = 0.1 + 0.5·nu at nu = {}; \
-                 lower `Re` (or the drive) or raise `nu`",
+                 lower `Re` (or the drive) or raise `nu`{}",
                 short(peak),
                 short(speed_limit(nu)),
-                short(nu)
+                short(nu),
+                match kind {
+                    // u_w = Γ·Lz/2 at the shear rate that `Re` sets on the radius.
+                    SceneKind::Shear => ", or use a lower `domain` (Lz) or a larger `radius`",
+                    SceneKind::Pipe => ", or use a larger `domain` (Ly = Lz)",
+                    SceneKind::Periodic => "",
+                }
             )));
         }
         if kind != SceneKind::Periodic && drive_scale <= 0.0 {
@@ -641,7 +667,7 @@ impl Scene {
                 _ => "raise `Re` or `pressure_drop`",
             };
             return Err(Error::invalid(format!(
-                "the drive implies {} lattice steps per unit of t* (allowed at most {}); {keys}, or raise `nu` at a fixed `Re`",
+                "the drive implies {} lattice steps per unit of t* (allowed at most {}); {keys}, raise `nu` at a fixed `Re`, or use a smaller `radius`",
                 short(steps_per_time),
                 short(MAX_STEPS_PER_TIME)
             )));
