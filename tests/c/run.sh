@@ -18,22 +18,12 @@ cargo build --release --workspace || { echo "c-hosts: 0 passed, 1 failed"; exit 
 CFLAGS=(-std=c99 -Wall -Wextra -Werror -pedantic -Iinclude)
 CXXFLAGS=(-std=c++11 -Wall -Wextra -Werror -Iinclude)
 SHARED=(-L"$LIB" -lcapsule_lbm -Wl,-rpath,"$LIB")
+# The shared hosts load the library by its SONAME, libcapsule_lbm.so.<ABI major>: in the build
+# tree a link that ffi/build.rs makes, in an install the one scripts/install.sh makes.
+ABI_MAJOR=$(( $(sed -n 's/^#define CAPSULE_ABI_VERSION \([0-9]*\)$/\1/p' include/capsule_lbm.h) >> 16 ))
 STATIC=("$LIB/libcapsule_lbm.a" -lpthread -ldl -lm)
 
-passed=0
-failed=0
-check() { # name command...: runs the command, logs to $OUT/name.log, counts the outcome
-  local name=$1
-  shift
-  if "$@" >"$OUT/$name.log" 2>&1; then
-    echo "PASS $name"
-    passed=$((passed + 1))
-  else
-    echo "FAIL $name (log: $OUT/$name.log)"
-    sed 's/^/    /' "$OUT/$name.log" | tail -20
-    failed=$((failed + 1))
-  fi
-}
+. tests/check.sh
 
 # Compile every host against both libraries.
 for link in shared static; do
@@ -45,7 +35,7 @@ done
 # The header alone, as C++ (also with -pedantic) and C11.
 check "header-c++-pedantic" sh -c "echo '#include \"capsule_lbm.h\"' | g++ -x c++ -std=c++11 -Wall -Wextra -Werror -pedantic -Iinclude -fsyntax-only -"
 check "header-c11" sh -c "echo '#include \"capsule_lbm.h\"' | gcc -x c -std=c11 -Wall -Wextra -Werror -pedantic -Iinclude -fsyntax-only -"
-check "shared-binary-uses-the-so" sh -c "ldd '$OUT/minimal_c_shared' | grep -q 'libcapsule_lbm.so => $LIB/'"
+check "shared-binary-uses-the-so" sh -c "ldd '$OUT/minimal_c_shared' | grep -q 'libcapsule_lbm.so.$ABI_MAJOR => $LIB/'"
 check "static-binary-needs-no-so" sh -c "! ldd '$OUT/minimal_cpp_static' | grep -q libcapsule_lbm"
 
 # The short shear run: physics checks and identity with the CLI's numbers.
@@ -69,5 +59,4 @@ else
   failed=$((failed + 1))
 fi
 
-echo "c-hosts: $passed passed, $failed failed"
-[ "$failed" -eq 0 ]
+finish c-hosts
