@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # Runs every test of the project from a fresh clone, cheapest first: the format and lint
 # gates, the regenerate-and-compare checks, the fast tier (unit, ffi, trace, scene and
-# small-flow tests), then the full tier: every Rust test in release profile, the CLI, the C
-# libraries, the FMU and the Python wheel, the C/C++ host tests and the Python tests (fmpy,
-# mcap, the module). It installs what the tests need: a Python venv from PyPI and, when
-# missing, Debian packages with apt-get.
+# small-flow tests), then the full tier, linked for glibc 2.17 (scripts/zig-env.sh): every
+# Rust test in release profile, the CLI, the C libraries, the FMU and the manylinux2014 Python
+# wheel, the stripped copies that ship (scripts/dist.sh), the C/C++ host tests, the packaging
+# tests (tests/packaging/run.sh: glibc versions, stripping, SONAME, pkg-config and CMake hosts
+# of scripts/install.sh) and the Python tests (fmpy, mcap, the module). It installs what the
+# tests need: zig and a Python venv from PyPI and, when missing, Debian packages with apt-get.
 #
 #   bash tests/run_all.sh          everything (what .ci/run calls)
 #   bash tests/run_all.sh --fast   the gates and the fast tier only
@@ -16,6 +18,13 @@ case "${1:-}" in
   "") ;;
   *) echo "usage: bash tests/run_all.sh [--fast]" >&2; exit 2 ;;
 esac
+
+if ! $fast; then
+  # Every artifact of the full run is linked for glibc 2.17, so the tests run the binaries that
+  # ship (scripts/dist.sh); set before the first cargo call, so everything is built once.
+  echo "== [${SECONDS} s] Linker: zig cc for glibc 2.17 (scripts/zig-env.sh)"
+  . scripts/zig-env.sh
+fi
 
 echo "== [${SECONDS} s] Gates: cargo fmt --check, cargo clippy -D warnings"
 rustup component list --installed 2>/dev/null | grep -q '^rustfmt' || rustup component add rustfmt clippy
@@ -37,7 +46,7 @@ if $fast; then
 fi
 
 need_apt=()
-for tool in gcc g++ valgrind; do command -v "$tool" >/dev/null || need_apt+=("$tool"); done
+for tool in gcc g++ valgrind cmake pkg-config; do command -v "$tool" >/dev/null || need_apt+=("$tool"); done
 if [ ${#need_apt[@]} -gt 0 ]; then
   echo "== installing ${need_apt[*]} with apt-get"
   apt-get update -qq && apt-get install -y -qq "${need_apt[@]}"
@@ -53,8 +62,11 @@ cargo test --release --workspace
 
 echo "== [${SECONDS} s] Build: CLI and C libraries, FMU (cargo fmu), Python wheel into .venv"
 cargo build --release --workspace
-target/release/fmu-pack --prebuilt   # `cargo fmu`, without a second build
-.venv/bin/python -m pip install -q .
+# Stripped copies in target/dist (debug info split off); the FMU packaged with them.
+bash scripts/dist.sh --prebuilt
+rm -rf target/wheels
+.venv/bin/maturin build --quiet --release --strip --compatibility manylinux2014 --out target/wheels
+.venv/bin/python -m pip install -q --force-reinstall --no-deps target/wheels/capsule_lbm-*.whl
 
 echo "== [${SECONDS} s] Layers: the FMU's library and the Python extension export no capsule_* C symbol"
 native=$(.venv/bin/python -c 'import capsule_lbm._native as m; print(m.__file__)')
@@ -66,6 +78,9 @@ done
 
 echo "== [${SECONDS} s] C ABI hosts: gcc/g++ against include/capsule_lbm.h, shared and static, valgrind"
 PYTHON=.venv/bin/python bash tests/c/run.sh
+
+echo "== [${SECONDS} s] Packaging: glibc 2.17, stripped, SONAME, install (pkg-config, CMake), manylinux wheel"
+PYTHON=.venv/bin/python bash tests/packaging/run.sh
 
 echo "== [${SECONDS} s] Python tests: FMU under fmpy, MCAP traces, the Python module"
 .venv/bin/python -m pytest -q -rsx tests/python

@@ -4,7 +4,10 @@
 //!
 //! `main` is build → package → exit code; errors name the step and the file. With
 //! `--prebuilt` it packages the `libcapsule_lbm_fmu.so` beside its own executable instead of
-//! building (the test command builds the whole workspace once, then packages).
+//! building (the test command builds the whole workspace once, then packages). Either way, the
+//! portable, stripped copy `<target>/dist/libcapsule_lbm_fmu.so` that `scripts/dist.sh` writes
+//! is packaged instead when it is not older than that library (so it was made from it). The
+//! path of the library packaged goes to stderr.
 
 use capsule_lbm_fmu::xml;
 use std::io::Write;
@@ -33,6 +36,8 @@ fn run() -> Result<PathBuf, String> {
         Some("--prebuilt") => prebuilt_cdylib()?,
         Some(other) => return Err(format!("unknown argument {other:?} (the one option is --prebuilt)")),
     };
+    let so = dist_copy_if_current(so);
+    eprintln!("fmu-pack: packaging {}", so.display());
     let target_dir =
         so.parent().and_then(Path::parent).ok_or_else(|| format!("unexpected artifact path {}", so.display()))?;
     let out_dir = target_dir.join("fmu");
@@ -52,6 +57,21 @@ fn prebuilt_cdylib() -> Result<PathBuf, String> {
     } else {
         Err(format!("--prebuilt: {} does not exist; build the workspace first", so.display()))
     }
+}
+
+/// `<target>/dist/libcapsule_lbm_fmu.so` for `<target>/release/libcapsule_lbm_fmu.so` when the
+/// copy is not older than it, else `so` itself.
+fn dist_copy_if_current(so: PathBuf) -> PathBuf {
+    let dist = so.parent().and_then(Path::parent).map(|target| target.join("dist").join("libcapsule_lbm_fmu.so"));
+    match (dist, modified(&so)) {
+        (Some(d), Some(built)) if modified(&d).is_some_and(|t| t >= built) => d,
+        _ => so,
+    }
+}
+
+/// When `path` was last modified, or `None` if it is not a file.
+fn modified(path: &Path) -> Option<std::time::SystemTime> {
+    std::fs::metadata(path).ok().filter(|m| m.is_file())?.modified().ok()
 }
 
 /// `cargo build --release -p capsule_lbm_fmu --lib`, and the path of the `.so` it made.
