@@ -28,8 +28,8 @@ fn small_memory_limit() {
 fn fingerprint(s: &Simulation) -> Vec<u64> {
     let (o, i) = (s.observables(), s.inputs());
     let mut f = vec![o.time, o.d_xz, o.area, o.volume, o.max_velocity, i.wall_velocity, i.pressure_drop];
-    f.extend(s.velocity_field());
-    f.extend(s.phi_field().unwrap_or_default());
+    f.extend(s.velocity_field().expect("the velocity field fits"));
+    f.extend(s.phi_field().expect("the φ field fits").unwrap_or_default());
     f.extend(s.vertices().iter().flat_map(|p| [p.x, p.y, p.z]));
     let mut bits: Vec<u64> = f.into_iter().map(f64::to_bits).collect();
     bits.push(o.steps);
@@ -78,8 +78,8 @@ fn try_state(case: String, mut sim: Simulation, bad: Vec<u8>) -> (Simulation, bo
 /// how many `restore_into` and `restore` accepted.
 fn fuzz(scene: &str, seed: u64, cases: usize, make: fn(&mut Rng, &[u8], &[u8]) -> Vec<u8>) -> (usize, usize) {
     small_memory_limit();
-    let good = after(scene, 3).snapshot();
-    let other = after(if scene == SHEAR { PERIODIC } else { SHEAR }, 2).snapshot();
+    let good = after(scene, 3).snapshot().expect("a snapshot");
+    let other = after(if scene == SHEAR { PERIODIC } else { SHEAR }, 2).snapshot().expect("a snapshot");
     let mut sim = after(scene, 5);
     let mut rng = Rng::new(seed);
     let (mut into, mut fresh) = (0, 0);
