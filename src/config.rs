@@ -9,7 +9,10 @@ use crate::error::{Error, Result, short};
 use crate::grid::{Boundary, Grid};
 use crate::limits::check_viscosity_accuracy;
 use crate::limits::{MAX_EQUILIBRATION_STEPS, MAX_STEPS_PER_TIME};
-pub use crate::limits::{MAX_VISCOSITY_ERROR, NU_MAX, k1_limit, k1_limit_formula, nu_max, speed_limit};
+pub use crate::limits::{
+    MAX_VISCOSITY_ERROR, NU_MAX, k1_limit, k1_limit_formula, nu_max, speed_limit, stiffness_equivalent_k1,
+};
+use crate::membrane::{Law, Mesh, MeshKind};
 pub use crate::real::Precision;
 use serde::{Deserialize, Serialize};
 
@@ -76,6 +79,30 @@ pub enum ShapeKind {
     None,
 }
 
+/// The membrane's in-plane law, as a scene names it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum MembraneLaw {
+    /// The paper's springs and area terms, Eqs. (2.1)–(2.2), set by `G` or `K1`.
+    #[default]
+    Paper,
+    /// Neo-Hookean strain energy on linear triangles, set by `Ca`.
+    NeoHookean,
+    /// Skalak strain energy on linear triangles, set by `Ca` and `skalak_C`.
+    Skalak,
+}
+
+impl MembraneLaw {
+    /// The name in scene files.
+    pub fn name(self) -> &'static str {
+        match self {
+            MembraneLaw::Paper => "paper",
+            MembraneLaw::NeoHookean => "neo_hookean",
+            MembraneLaw::Skalak => "skalak",
+        }
+    }
+}
+
 /// A coordinate axis in scene files.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -113,6 +140,14 @@ pub struct SceneConfig {
     pub radius: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub mesh_level: Option<u32>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mesh: Option<MeshKind>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub membrane_law: Option<MembraneLaw>,
+    #[serde(rename = "Ca", skip_serializing_if = "Option::is_none")]
+    pub ca: Option<f64>,
+    #[serde(rename = "skalak_C", skip_serializing_if = "Option::is_none")]
+    pub skalak_c: Option<f64>,
     #[serde(rename = "G", skip_serializing_if = "Option::is_none")]
     pub g: Option<f64>,
     #[serde(rename = "K1", skip_serializing_if = "Option::is_none")]
@@ -272,11 +307,17 @@ pub struct BodySpec {
     pub radius: f64,
     /// Mesh level n.
     pub mesh_level: u32,
+    /// The unit-sphere triangulation of the mesh.
+    pub mesh: MeshKind,
+    /// The in-plane law (with `G_s` for the finite-element laws).
+    pub law: Law,
     /// Initial centre (lattice coordinates).
     pub center: [f64; 3],
     /// Axis of a biconcave disk (0, 1, 2).
     pub disk_axis: usize,
-    /// K¹ = K_m/l_m0², uniform.
+    /// K¹ = K_m/l_m0², uniform. With a finite-element law, the K¹ of a paper network with
+    /// the same `G_s` on the scene's sphere mesh, `16 G_s ⟨A_e0⟩/(3 ⟨l_m0²⟩)`
+    /// ([`crate::membrane::effective`]); it scales `C_a`, `C_A`, `C_V` only.
     pub k1: f64,
     /// C_a = K^a/K̄_m.
     pub c_a: f64,
@@ -318,8 +359,12 @@ pub struct Scene {
     pub steps_per_time: f64,
     /// The body, if any.
     pub body: Option<BodySpec>,
-    /// Dimensionless modulus G of the scene's definition (NaN without a body).
+    /// Dimensionless modulus G of the scene's definition (NaN without a body or with a
+    /// finite-element law).
     pub g: f64,
+    /// Capillary number `Ca` = μΓR/G_s (shear), μū/G_s (pipe) of a finite-element law (`None`
+    /// otherwise).
+    pub ca: Option<f64>,
     /// Initial uniform velocity.
     pub initial_velocity: [f64; 3],
     /// Steps at rest before the drive starts.
@@ -411,6 +456,64 @@ fn check_count(name: &str, v: u64, lo: u64, hi: u64) -> Result<u64> {
     }
 }
 
+/// K¹ of the paper's law from `K1` or `G` (or the scene's default); refuses the keys of
+/// the finite-element laws.
+fn paper_k1(c: &SceneConfig, kind: SceneKind, scale: f64) -> Result<f64> {
+    for (key, given) in [("Ca", c.ca.is_some()), ("skalak_C", c.skalak_c.is_some())] {
+        if given {
+            return Err(Error::invalid(format!(
+                "`{key}` applies to `membrane_law` \"neo_hookean\" or \"skalak\"; the paper law takes `G` or `K1`"
+            )));
+        }
+    }
+    Ok(match (c.k1, c.g) {
+        (Some(k), _) => check("K1", k, 0.0, 1e3, true)?,
+        (None, Some(g)) if kind != SceneKind::Periodic => scale / check("G", g, 0.0, 1e6, true)?,
+        (None, Some(_)) => return Err(Error::invalid("`G` needs a drive; the periodic scene takes `K1`")),
+        (None, None) => match kind {
+            SceneKind::Shear => scale / 0.075,
+            SceneKind::Pipe => 1.5e-5,
+            SceneKind::Periodic => 1e-3,
+        },
+    })
+}
+
+/// Default `Ca` of the finite-element laws: shear 0.1, pipe 1.
+fn default_ca(kind: SceneKind) -> f64 {
+    if kind == SceneKind::Pipe { 1.0 } else { 0.1 }
+}
+
+/// The finite-element law `name` with `G_s = scale/Ca`, and the K¹ of a paper network of the
+/// same `G_s` on `sphere` (see [`BodySpec::k1`]); refuses the paper law's keys.
+fn element_law(c: &SceneConfig, name: MembraneLaw, kind: SceneKind, scale: f64, sphere: &Mesh) -> Result<(f64, Law)> {
+    let law = name.name();
+    for (key, given) in [("G", c.g.is_some()), ("K1", c.k1.is_some())] {
+        if given {
+            return Err(Error::invalid(format!(
+                "`{key}` sets the paper law's springs; `membrane_law` = \"{law}\" takes `Ca` = mu Gamma R/G_s (shear) or mu u_mean/G_s (pipe)"
+            )));
+        }
+    }
+    if kind == SceneKind::Periodic {
+        return Err(Error::invalid(format!(
+            "`membrane_law` = \"{law}\" is set by `Ca`, which needs a drive; the periodic scene takes the paper law"
+        )));
+    }
+    let ca = check("Ca", c.ca.unwrap_or(default_ca(kind)), 0.0, 1e6, true)?;
+    let shear = scale / ca;
+    let law = match (name, c.skalak_c) {
+        (MembraneLaw::Skalak, given) => {
+            Law::Skalak { shear, c: check("skalak_C", given.unwrap_or(1.0), 0.0, 1e6, false)? }
+        }
+        (_, Some(_)) => return Err(Error::invalid("`skalak_C` applies to `membrane_law` = \"skalak\" only")),
+        _ => Law::NeoHookean { shear },
+    };
+    let n_edges = sphere.edges.len() as f64;
+    let mean_l0_sq = (0..sphere.edges.len()).map(|m| sphere.edge_length(m).powi(2)).sum::<f64>() / n_edges;
+    let mean_a0 = sphere.area() / sphere.triangles.len() as f64;
+    Ok((16.0 / 3.0 * shear * mean_a0 / mean_l0_sq, law))
+}
+
 /// Refuses a pair of keys given together.
 fn exclusive(a: (&str, bool), b: (&str, bool)) -> Result<()> {
     if a.1 && b.1 {
@@ -456,10 +559,18 @@ impl Scene {
         };
         e.shape = Some(b.shape);
         e.mesh_level = Some(b.mesh_level);
-        match (c.k1, c.g) {
-            (None, Some(g)) => e.g = Some(g),
-            (None, None) if shear => e.g = Some(0.075),
-            _ => e.k1 = Some(b.k1),
+        e.mesh = Some(b.mesh);
+        e.membrane_law = Some(c.membrane_law.unwrap_or_default());
+        match (b.law, c.k1, c.g) {
+            (Law::Springs, None, Some(g)) => e.g = Some(g),
+            (Law::Springs, None, None) if shear => e.g = Some(0.075),
+            (Law::Springs, ..) => e.k1 = Some(b.k1),
+            (law, ..) => {
+                e.ca = Some(c.ca.unwrap_or(default_ca(kind)));
+                if let Law::Skalak { c, .. } = law {
+                    e.skalak_c = Some(c);
+                }
+            }
         }
         e.c_a = Some(b.c_a);
         e.c_area = Some(b.c_area);
@@ -611,10 +722,16 @@ impl Scene {
         pressure_drop = if kind == SceneKind::Shear { 0.0 } else { pressure_drop };
 
         let body = Self::resolve_body(c, kind, shape, radius, &grid, nu, drive_scale)?;
-        let g = match (&body, kind) {
-            (Some(b), SceneKind::Shear) => nu * drive_scale * b.radius / b.k1,
-            (Some(b), SceneKind::Pipe) => nu * drive_scale / b.k1,
-            _ => f64::NAN,
+        let modulus_scale = match kind {
+            SceneKind::Shear => nu * drive_scale * radius,
+            _ => nu * drive_scale,
+        };
+        let (g, ca) = match &body {
+            Some(b) if kind != SceneKind::Periodic => match b.law.shear_modulus() {
+                None => (modulus_scale / b.k1, None),
+                Some(shear) => (f64::NAN, Some(modulus_scale / shear)),
+            },
+            _ => (f64::NAN, None),
         };
         let threads = match c.threads {
             Some(t) => check_count("threads", t as u64, 1, 256)? as usize,
@@ -652,6 +769,7 @@ impl Scene {
             steps_per_time,
             body,
             g,
+            ca,
             initial_velocity,
             equilibration_steps,
             threads,
@@ -698,16 +816,14 @@ impl Scene {
         bytes += slabs * (5 * 6 + 3 * 15) * plane * real;
         bytes += 2 * 8 * pz + 24 * (nodes - fluid_nodes);
         if let Some(b) = &self.body {
-            // Octahedron refined n times: 4·4ⁿ + 2 vertices, 8·4ⁿ triangles, 12·4ⁿ edges.
-            let quads = 4u64.pow(b.mesh_level.min(15));
-            let (v, t, e) = (4 * quads + 2, 8 * quads, 12 * quads);
+            let (v, t, e) = b.mesh.counts(b.mesh_level);
             // Per vertex: position, reference position, velocity, force (3 f64 each), vertex
             // area, 8 node forces (48 bytes) in the body and again in the fluid's per-plane
             // copy, 8 touched indices of the force density.
             let per_vertex = 4 * 24 + 8 + 2 * 8 * 48 + 8 * 8;
-            // Per triangle: vertices, neighbours (3 u32 each), rest area; per edge: its two
-            // vertices (u32) and rest length.
-            bytes += 24 * nodes + per_vertex * v + (12 + 12 + 8) * t + (8 + 8) * e;
+            // Per triangle: vertices, neighbours (3 u32 each), rest area, inverse rest metric
+            // (3 f64); per edge: its two vertices (u32) and rest length.
+            bytes += 24 * nodes + per_vertex * v + (12 + 12 + 8 + 24) * t + (8 + 8) * e;
         }
         bytes
     }
@@ -726,29 +842,33 @@ impl Scene {
             return Ok(None);
         }
         exclusive(("G", c.g.is_some()), ("K1", c.k1.is_some()))?;
+        exclusive(("G", c.g.is_some()), ("Ca", c.ca.is_some()))?;
         let scale = match kind {
             SceneKind::Shear => nu * drive * radius,
             SceneKind::Pipe => nu * drive,
             SceneKind::Periodic => 0.0,
         };
-        let k1 = match (c.k1, c.g) {
-            (Some(k), _) => check("K1", k, 0.0, 1e3, true)?,
-            (None, Some(g)) if kind != SceneKind::Periodic => scale / check("G", g, 0.0, 1e6, true)?,
-            (None, Some(_)) => return Err(Error::invalid("`G` needs a drive; the periodic scene takes `K1`")),
-            (None, None) => match kind {
-                SceneKind::Shear => scale / 0.075,
-                SceneKind::Pipe => 1.5e-5,
-                SceneKind::Periodic => 1e-3,
-            },
-        };
-        let pipe = kind == SceneKind::Pipe;
-        let c_a = check("C_a", c.c_a.unwrap_or(if pipe { 0.01 } else { 1.0 }), 0.0, 1e4, false)?;
-        let c_area = check("C_A", c.c_area.unwrap_or(1.0), 0.0, 1e4, false)?;
-        let c_v = check("C_V", c.c_v.unwrap_or(1.0), 0.0, 1e4, false)?;
         let mesh_level = match c.mesh_level {
             Some(n) => check_count("mesh_level", n.into(), 1, 7)? as u32,
             None => crate::membrane::mesh::default_level(radius),
         };
+        let mesh = c.mesh.unwrap_or_default();
+        let sphere = Mesh::sphere_of(mesh, mesh_level, radius, nalgebra::Vector3::zeros());
+        let law_name = c.membrane_law.unwrap_or_default();
+        let (k1, law) = match law_name {
+            MembraneLaw::Paper => (paper_k1(c, kind, scale)?, Law::Springs),
+            _ => element_law(c, law_name, kind, scale, &sphere)?,
+        };
+        let pipe = kind == SceneKind::Pipe;
+        let springs = law == Law::Springs;
+        let c_a_default = match (springs, pipe) {
+            (false, _) => 0.0,
+            (true, true) => 0.01,
+            (true, false) => 1.0,
+        };
+        let c_a = check("C_a", c.c_a.unwrap_or(c_a_default), 0.0, 1e4, false)?;
+        let c_area = check("C_A", c.c_area.unwrap_or(if springs { 1.0 } else { 0.0 }), 0.0, 1e4, false)?;
+        let c_v = check("C_V", c.c_v.unwrap_or(1.0), 0.0, 1e4, false)?;
         let offset = check("offset_z", c.offset_z.unwrap_or(0.0), -1.0, 1.0, false)?;
         if offset != 0.0 && !pipe {
             return Err(Error::invalid("`offset_z` applies to the pipe scene only"));
@@ -771,15 +891,19 @@ impl Scene {
                 )));
             }
         }
-        let mean_edge =
-            crate::membrane::Mesh::sphere(mesh_level, radius, nalgebra::Vector3::zeros()).mean_edge_length();
+        let mean_edge = sphere.mean_edge_length();
         let coupling = c.coupling_velocity.unwrap_or_default();
         let k1_max = k1_limit(coupling, nu, mean_edge);
-        if k1 > k1_max && std::env::var_os("CAPSULE_NO_PREFLIGHT").is_none() {
+        let stiffness = stiffness_equivalent_k1(law, k1, c_a);
+        if stiffness > k1_max && std::env::var_os("CAPSULE_NO_PREFLIGHT").is_none() {
+            let (what, remedy) = match law.shear_modulus() {
+                None => (format!("K1 = {k1:.4e} exceeds"), "raise `G`"),
+                Some(g_s) => (format!("G_s = {g_s:.4e} is as stiff as K1 = {stiffness:.4e}, above"), "raise `Ca`"),
+            };
             return Err(Error::invalid(format!(
-                "membrane too stiff for the explicit coupling: K1 = {k1:.4e} exceeds the stable limit {k1_max:.4e} \
-                 ({}, mean edge l0 = {mean_edge:.3}, nu = {}, coupling_velocity {coupling:?}); \
-                 raise `G`, lower `Re` or `nu`, or use a coarser `mesh_level`",
+                "membrane too stiff for the explicit coupling: {what} the stable limit {k1_max:.4e} \
+                 ({}, mean edge l0 = {mean_edge:.3}, nu = {}, coupling {coupling:?}); \
+                 {remedy}, lower `Re` or `nu`, or use a coarser `mesh_level`",
                 k1_limit_formula(coupling),
                 short(nu)
             )));
@@ -802,6 +926,8 @@ impl Scene {
             shape,
             radius,
             mesh_level,
+            mesh,
+            law,
             center,
             disk_axis,
             k1,

@@ -777,13 +777,14 @@ fn decode_snapshot(bytes: &[u8]) -> Result<Snapshot> {
 }
 
 impl Body {
-    /// "K1 = … is …% of the explicit-coupling limit", for watchdog messages.
+    /// "K1 = … is …% of the explicit-coupling limit" (`G_s = …` for a finite-element law),
+    /// for watchdog messages.
     fn stiffness(&self) -> String {
-        format!(
-            "K1 = {:.3e} is {:.0} % of the explicit-coupling limit",
-            self.membrane.moduli.k1,
-            100.0 * self.k1_fraction
-        )
+        let modulus = match self.membrane.law.shear_modulus() {
+            None => format!("K1 = {:.3e}", self.membrane.moduli.k1),
+            Some(g_s) => format!("G_s = {g_s:.3e}"),
+        };
+        format!("{modulus} is {:.0} % of the explicit-coupling limit", 100.0 * self.k1_fraction)
     }
 }
 
@@ -791,15 +792,15 @@ impl Body {
 fn make_body(spec: &BodySpec, grid: &crate::grid::Grid, nu: f64) -> Body {
     let c = Vector3::from(spec.center);
     let mesh = match spec.shape {
-        ShapeKind::Biconcave => Mesh::biconcave(spec.mesh_level, spec.radius, c, spec.disk_axis),
-        _ => Mesh::sphere(spec.mesh_level, spec.radius, c),
+        ShapeKind::Biconcave => Mesh::biconcave_of(spec.mesh, spec.mesh_level, spec.radius, c, spec.disk_axis),
+        _ => Mesh::sphere_of(spec.mesh, spec.mesh_level, spec.radius, c),
     };
     let n = mesh.positions.len();
-    let mesh_edge = Mesh::sphere(spec.mesh_level, spec.radius, Vector3::zeros()).mean_edge_length();
+    let mesh_edge = Mesh::sphere_of(spec.mesh, spec.mesh_level, spec.radius, Vector3::zeros()).mean_edge_length();
     let marker = (0..n).max_by(|&i, &j| mesh.positions[i].z.total_cmp(&mesh.positions[j].z)).unwrap_or(0);
     let moduli = Moduli { k1: spec.k1, c_a: spec.c_a, c_area: spec.c_area, c_v: spec.c_v };
     Body {
-        membrane: Membrane::new(mesh, moduli),
+        membrane: Membrane::with_law(mesh, moduli, spec.law),
         velocities: vec![Vector3::zeros(); n],
         forces: vec![Vector3::zeros(); n],
         node_forces: Vec::with_capacity(8 * n),
@@ -809,7 +810,8 @@ fn make_body(spec: &BodySpec, grid: &crate::grid::Grid, nu: f64) -> Body {
         force_density: coupling::ForceDensity::new(grid),
         volume_correction: spec.volume_correction,
         volume_restored: 0.0,
-        k1_fraction: spec.k1 / crate::config::k1_limit(spec.coupling, nu, mesh_edge),
+        k1_fraction: crate::config::stiffness_equivalent_k1(spec.law, spec.k1, spec.c_a)
+            / crate::config::k1_limit(spec.coupling, nu, mesh_edge),
     }
 }
 

@@ -1,28 +1,12 @@
 //! Analytic forces of every energy term (Eqs. 2.1–2.4) against central finite
 //! differences of the energy, and their momentum balance (zero net force and torque,
 //! zero force under rigid motion).
-#![expect(clippy::needless_range_loop, reason = "the indices are the subscripts of the equations checked")]
+
+mod common;
 
 use capsule_lbm::membrane::{Membrane, Mesh, Moduli, Term};
+use common::membrane::{deform, finite_difference_forces, max_norm};
 use nalgebra::{Rotation3, Vector3};
-
-/// SplitMix64: a tiny deterministic generator (no extra dependency).
-struct SplitMix64(u64);
-
-impl SplitMix64 {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [−1, 1).
-    fn symmetric(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-    }
-}
 
 /// Moduli with distinct values so that a swapped modulus would show.
 fn moduli() -> Moduli {
@@ -39,34 +23,8 @@ fn meshes() -> Vec<(&'static str, Mesh)> {
 /// randomly perturbed by up to 0.1 mean edge per component.
 fn perturbed(mesh: Mesh, seed: u64) -> Membrane {
     let mut m = Membrane::new(mesh, moduli());
-    let (c, amp) = (m.mesh.vertex_mean(), 0.1 * m.mesh.mean_edge_length());
-    let mut rng = SplitMix64(seed);
-    for p in &mut m.mesh.positions {
-        let noise = Vector3::new(rng.symmetric(), rng.symmetric(), rng.symmetric());
-        *p = c + (*p - c) * 1.04 + noise * amp;
-    }
+    deform(&mut m, seed);
     m
-}
-
-/// −∂E/∂r by central differences, step `h`.
-fn finite_difference_forces(m: &mut Membrane, term: Term, h: f64) -> Vec<Vector3<f64>> {
-    let mut out = vec![Vector3::zeros(); m.mesh.positions.len()];
-    for j in 0..out.len() {
-        for d in 0..3 {
-            let x = m.mesh.positions[j][d];
-            m.mesh.positions[j][d] = x + h;
-            let plus = m.energy_of(term);
-            m.mesh.positions[j][d] = x - h;
-            let minus = m.energy_of(term);
-            m.mesh.positions[j][d] = x;
-            out[j][d] = -(plus - minus) / (2.0 * h);
-        }
-    }
-    out
-}
-
-fn max_norm(v: &[Vector3<f64>]) -> f64 {
-    v.iter().map(|f| f.norm()).fold(0.0, f64::max)
 }
 
 #[test]

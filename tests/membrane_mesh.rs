@@ -4,7 +4,7 @@
 use std::collections::HashMap;
 use std::f64::consts::PI;
 
-use capsule_lbm::membrane::mesh::{EVANS_FUNG, Mesh, default_level};
+use capsule_lbm::membrane::mesh::{EVANS_FUNG, Mesh, MeshKind, default_level, icosahedral_frequency};
 use nalgebra::Vector3;
 
 fn center() -> Vector3<f64> {
@@ -24,9 +24,71 @@ fn sphere_counts_follow_octahedron_subdivision() {
     assert_eq!((m.positions.len(), m.triangles.len()), (258, 512));
 }
 
+/// The icosahedral mesh at level n: k = round(2ⁿ·√0.4), V = 10k² + 2, T = 20k², E = 30k²,
+/// so V − E + T = 2 (a closed surface of genus 0), and V is within 10 % of the octahedral
+/// mesh's from level 3 on.
+#[test]
+fn icosahedral_counts_and_euler_characteristic() {
+    for (level, k) in [(1, 1), (2, 3), (3, 5), (4, 10), (5, 20)] {
+        assert_eq!(icosahedral_frequency(level), k, "k at level {level}");
+        let m = Mesh::sphere_of(MeshKind::Icosahedral, level, 3.0, center());
+        let (v, t, e) = (m.positions.len(), m.triangles.len(), m.edges.len());
+        let k = k as usize;
+        assert_eq!((v, t, e), (10 * k * k + 2, 20 * k * k, 30 * k * k), "level {level}");
+        assert_eq!(MeshKind::Icosahedral.counts(level), (v as u64, t as u64, e as u64));
+        assert_eq!(v as i64 - e as i64 + t as i64, 2, "Euler characteristic at level {level}");
+        let octahedral = Mesh::sphere(level, 3.0, center()).positions.len();
+        println!("level {level}: icosahedral V = {v}, octahedral V = {octahedral}");
+        if level >= 3 {
+            assert!((v as f64 / octahedral as f64 - 1.0).abs() < 0.1, "level {level}");
+        }
+    }
+    for level in 0..=5 {
+        let m = Mesh::sphere(level, 1.0, center());
+        let counts = (m.positions.len() as u64, m.triangles.len() as u64, m.edges.len() as u64);
+        assert_eq!(MeshKind::Octahedral.counts(level), counts);
+    }
+}
+
+/// `(max/min, std/mean)` of the edge lengths.
+fn edge_spread(m: &Mesh) -> (f64, f64) {
+    let l: Vec<f64> = (0..m.edges.len()).map(|e| m.edge_length(e)).collect();
+    let mean = l.iter().sum::<f64>() / l.len() as f64;
+    let var = l.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / l.len() as f64;
+    let (lo, hi) = l.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &x| (lo.min(x), hi.max(x)));
+    (hi / lo, var.sqrt() / mean)
+}
+
+/// The icosahedral mesh's edge lengths spread half as much as the octahedral mesh's
+/// (coefficient of variation 0.069–0.071 against 0.149–0.150) and their max/min is smaller;
+/// the measured spreads (`cargo test --test membrane_mesh -- --nocapture`) are asserted to
+/// ±1 % of their value.
+#[test]
+fn icosahedral_edges_are_more_even_than_octahedral() {
+    let measured = [(3, [1.5381, 0.1493, 1.3202, 0.0688]), (4, [1.5540, 0.1500, 1.3982, 0.0713])];
+    for (level, expected) in measured {
+        let oct = edge_spread(&Mesh::sphere(level, 6.0, center()));
+        let ico = edge_spread(&Mesh::sphere_of(MeshKind::Icosahedral, level, 6.0, center()));
+        println!(
+            "level {level}: octahedral max/min {:.4}, cv {:.4}; icosahedral max/min {:.4}, cv {:.4}",
+            oct.0, oct.1, ico.0, ico.1
+        );
+        for (got, want) in [oct.0, oct.1, ico.0, ico.1].into_iter().zip(expected) {
+            assert!((got / want - 1.0).abs() < 0.01, "level {level}: spread {got:.4}, measured {want}");
+        }
+        assert!(ico.1 < 0.5 * oct.1 && ico.0 < oct.0, "level {level}");
+    }
+}
+
 #[test]
 fn every_edge_is_shared_by_two_oppositely_directed_triangles() {
-    for m in [Mesh::sphere(3, 2.0, center()), Mesh::biconcave(3, 4.0, center(), 2)] {
+    let ico = MeshKind::Icosahedral;
+    for m in [
+        Mesh::sphere(3, 2.0, center()),
+        Mesh::biconcave(3, 4.0, center(), 2),
+        Mesh::sphere_of(ico, 3, 2.0, center()),
+        Mesh::biconcave_of(ico, 4, 4.0, center(), 0),
+    ] {
         let mut directed: HashMap<(u32, u32), usize> = HashMap::new();
         for &[a, b, c] in &m.triangles {
             for (i, j) in [(a, b), (b, c), (c, a)] {
@@ -44,8 +106,15 @@ fn every_edge_is_shared_by_two_oppositely_directed_triangles() {
 
 #[test]
 fn vertices_lie_on_the_sphere_and_normals_point_outward() {
-    let (r, c) = (7.0, center());
-    let m = Mesh::sphere(3, r, c);
+    for kind in [MeshKind::Octahedral, MeshKind::Icosahedral] {
+        for level in [1, 3, 4] {
+            sphere_is_round_and_outward(Mesh::sphere_of(kind, level, 7.0, center()), 7.0);
+        }
+    }
+}
+
+fn sphere_is_round_and_outward(m: Mesh, r: f64) {
+    let c = center();
     for p in &m.positions {
         assert!(((p - c).norm() - r).abs() < 1e-12 * r);
     }

@@ -27,6 +27,9 @@ fn every_scene_kind_resolves_to_the_same_numbers() {
         r#"{"scene":"pipe","radius":4,"domain":[32,16,16],"pressure_drop":0.001,"G":0.5}"#,
         r#"{"scene":"periodic","initial_velocity":[0.01,0,0],"precision":"f32"}"#,
         r#"{"scene":"shear","shape":"none","domain":[8,4,16],"phase_field":"on"}"#,
+        r#"{"scene":"shear","radius":4,"domain":[24,16,24],"membrane_law":"neo_hookean","mesh":"icosahedral"}"#,
+        r#"{"scene":"shear","radius":4,"domain":[24,16,24],"membrane_law":"skalak","Ca":0.2,"skalak_C":10}"#,
+        r#"{"scene":"pipe","radius":4,"domain":[32,16,16],"membrane_law":"skalak","C_V":2}"#,
     ] {
         let (a, b) = round_trip(json);
         let strip = |s: &Scene| Scene { config: SceneConfig::default(), ..s.clone() };

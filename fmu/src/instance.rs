@@ -298,7 +298,7 @@ impl Instance {
     /// fmi2GetInteger of one variable.
     pub fn get_integer(&mut self, vr: u32) -> R<i32> {
         let v = Self::var(vr, Type::Integer)?;
-        match self.values[v.id as usize] {
+        match self.values[v.vr as usize] {
             Value::Integer(i) => Ok(i),
             _ => unreachable!("Integer slot"),
         }
@@ -334,8 +334,8 @@ impl Instance {
     }
 
     fn store(&mut self, v: &Var, value: Value) {
-        if self.values[v.id as usize] != value {
-            self.values[v.id as usize] = value;
+        if self.values[v.vr as usize] != value {
+            self.values[v.vr as usize] = value;
             if v.causality == Causality::Parameter {
                 self.dirty = true;
             }

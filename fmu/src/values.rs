@@ -3,7 +3,7 @@ The values an instance holds for its parameters and inputs (one slot per entry o
 [`VARS`]; outputs are read from the simulation), and the scene JSON built from them.
 
 Mapping to the scene (keys in `capsule_lbm::config`):
-- a parameter at its "default" value (0, "", or < 0 for `C_a`, `C_A`, `C_V`; see
+- a parameter at its "default" value (0, "", or < 0 for `C_a`, `C_A`, `C_V`, `skalak_C`; see
   [`DefaultRule`]) is left out, so the scene's own default applies;
 - `Lx`, `Ly`, `Lz` feed `domain` together: all three > 0, or all three 0 for the default;
 - `trace_path` and the inputs are not scene keys (the inputs are applied after the scene is
@@ -57,9 +57,6 @@ fn is_default(var: &Var, value: &Value) -> bool {
     }
 }
 
-const SCENES: &[&str] = &["shear", "pipe", "periodic"];
-const SHAPES: &[&str] = &["sphere", "biconcave", "none"];
-
 /// The scene JSON of `values` (one per entry of [`VARS`]), or a message naming the parameter.
 pub fn scene_json(values: &[Value]) -> Result<String, String> {
     let mut map = serde_json::Map::new();
@@ -87,10 +84,9 @@ pub fn scene_json(values: &[Value]) -> Result<String, String> {
             }
             Value::Integer(i) => serde_json::json!(i),
             Value::String(s) => {
-                let allowed = match var.id {
-                    Id::Scene => SCENES,
-                    Id::Shape => SHAPES,
-                    _ => unreachable!("only scene and shape are string scene keys"),
+                let allowed = match capsule_lbm::interface::scene_key(key).map(|k| k.ty) {
+                    Some(capsule_lbm::interface::KeyType::Choice(choices)) => choices,
+                    _ => unreachable!("the string scene keys are choices"),
                 };
                 if !allowed.contains(&s.as_str()) {
                     let list: Vec<String> = allowed.iter().map(|a| format!("\"{a}\"")).collect();
@@ -126,7 +122,7 @@ pub fn name_fmu_parameters(message: &str) -> String {
 
 /// The string of `values` for `id`.
 pub fn string_of(values: &[Value], id: Id) -> &str {
-    match &values[id as usize] {
+    match &values[crate::vars::slot(id)] {
         Value::String(s) => s,
         _ => "",
     }
@@ -134,7 +130,7 @@ pub fn string_of(values: &[Value], id: Id) -> &str {
 
 /// The real of `values` for `id`.
 pub fn real_of(values: &[Value], id: Id) -> f64 {
-    match values[id as usize] {
+    match values[crate::vars::slot(id)] {
         Value::Real(x) => x,
         _ => f64::NAN,
     }
@@ -146,7 +142,7 @@ mod tests {
     use capsule_lbm::SceneConfig;
 
     fn set(values: &mut [Value], id: Id, v: Value) {
-        values[id as usize] = v;
+        values[crate::vars::slot(id)] = v;
     }
 
     #[test]
@@ -201,6 +197,27 @@ mod tests {
         let mut v = start_values();
         set(&mut v, Id::Nu, Value::Real(f64::NAN));
         assert!(scene_json(&v).unwrap_err().contains("`nu` = NaN"));
+    }
+
+    #[test]
+    fn membrane_law_and_mesh_reach_the_scene() {
+        let mut v = start_values();
+        set(&mut v, Id::MembraneLaw, Value::String("skalak".into()));
+        set(&mut v, Id::Ca, Value::Real(0.2));
+        set(&mut v, Id::SkalakC, Value::Real(0.0));
+        set(&mut v, Id::Mesh, Value::String("icosahedral".into()));
+        let e = capsule_lbm::Simulation::from_json(Some(&scene_json(&v).unwrap())).err().unwrap();
+        assert!(e.message().contains("keys `G` and `Ca`"), "the start G = 0.075 must be set to 0: {e}");
+        set(&mut v, Id::G, Value::Real(0.0));
+        let json = scene_json(&v).unwrap();
+        let scene = capsule_lbm::Scene::resolve(SceneConfig::from_json(Some(&json)).unwrap()).unwrap();
+        let body = scene.body.unwrap();
+        assert_eq!(body.mesh, capsule_lbm::membrane::MeshKind::Icosahedral);
+        let g_s = scene.nu * scene.drive_scale * body.radius / 0.2;
+        assert_eq!(body.law, capsule_lbm::membrane::Law::Skalak { shear: g_s, c: 0.0 }, "{json}");
+        set(&mut v, Id::MembraneLaw, Value::String("hooke".into()));
+        let e = scene_json(&v).unwrap_err();
+        assert!(e.contains("`membrane_law` = \"hooke\"") && e.contains("\"neo_hookean\""), "{e}");
     }
 
     #[test]

@@ -11,8 +11,8 @@ EMBEDDED_DEFAULT`); a parameter left at its "default" value is left out of the s
 the scene's own default applies (see [`Var::default_rule`]).
 */
 
-/// Every parameter and input by name, and `Output` for the outputs; for all but `Output`,
-/// `Id as usize` is the value reference.
+/// Every parameter and input by name, and `Output` for the outputs; for those before
+/// `Output`, `Id as usize` is the value reference ([`slot`] finds any).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[allow(missing_docs)]
 pub enum Id {
@@ -34,8 +34,13 @@ pub enum Id {
     TracePath,
     WallVelocity,
     PressureDrop,
-    /// An output of the core's table (`Var::output` says which); always after the others.
+    /// An output of the core's table (`Var::output` says which); after the parameters and
+    /// inputs of FMU 0.1.0.
     Output,
+    MembraneLaw,
+    Ca,
+    SkalakC,
+    Mesh,
 }
 
 /// FMI 2.0 causality.
@@ -100,7 +105,7 @@ pub enum DefaultRule {
     Never,
     /// Left out when 0 (or "" for strings).
     Zero,
-    /// Left out when negative (C_a, C_A, C_V: 0 is a meaningful value there).
+    /// Left out when negative (C_a, C_A, C_V, skalak_C: 0 is a meaningful value there).
     Negative,
 }
 
@@ -303,11 +308,28 @@ const PARAMETERS_AND_INPUTS: &[Var] = &[
     },
 ];
 
-/// Every variable: the parameters, the inputs, then the outputs of the core's table that
-/// the FMU has (`Output::fmu`), in table order.
+/// Parameters added after the outputs that existed when they came, so that no value
+/// reference a host keeps moves; their `vr` is set by [`VARS`].
+const ADDED_PARAMETERS: &[Var] = &[
+    param(Id::MembraneLaw, "membrane_law", Start::String(""), None, Zero, Some("membrane_law"), ""),
+    param(Id::Ca, "Ca", Start::Real(0.0), None, Zero, Some("Ca"), "set G = 0 with neo_hookean or skalak"),
+    param(Id::SkalakC, "skalak_C", Start::Real(-1.0), None, Negative, Some("skalak_C"), ""),
+    param(Id::Mesh, "mesh", Start::String(""), None, Zero, Some("mesh"), ""),
+];
+
+/// The FMU outputs (in the core's table order) that come before [`ADDED_PARAMETERS`]; later
+/// outputs follow them.
+const OUTPUTS_BEFORE_ADDED: usize = 9;
+
+/// Every variable: the parameters and inputs of FMU 0.1.0, the first
+/// [`OUTPUTS_BEFORE_ADDED`] outputs of the core's table that the FMU has (`Output::fmu`),
+/// the [`ADDED_PARAMETERS`], then the other outputs, in table order.
 pub static VARS: LazyLock<Vec<Var>> = LazyLock::new(|| {
     let mut vars = PARAMETERS_AND_INPUTS.to_vec();
-    for (i, o) in OUTPUTS.iter().enumerate().filter(|(_, o)| o.fmu) {
+    for (n, (i, o)) in OUTPUTS.iter().enumerate().filter(|(_, o)| o.fmu).enumerate() {
+        if n == OUTPUTS_BEFORE_ADDED {
+            push_added(&mut vars);
+        }
         vars.push(Var {
             id: Id::Output,
             vr: vars.len() as u32,
@@ -322,8 +344,23 @@ pub static VARS: LazyLock<Vec<Var>> = LazyLock::new(|| {
             description: o.doc,
         });
     }
+    if !vars.iter().any(|v| v.id == Id::Mesh) {
+        push_added(&mut vars);
+    }
     vars
 });
+
+/// Appends [`ADDED_PARAMETERS`] with their value references.
+fn push_added(vars: &mut Vec<Var>) {
+    for p in ADDED_PARAMETERS {
+        vars.push(Var { vr: vars.len() as u32, ..*p });
+    }
+}
+
+/// The position in [`VARS`] (the value reference) of the parameter or input `id`.
+pub fn slot(id: Id) -> usize {
+    VARS.iter().position(|v| v.id == id && id != Id::Output).expect("every Id but Output has one variable")
+}
 
 /// The variable with value reference `vr`.
 pub fn by_vr(vr: u32) -> Option<&'static Var> {
@@ -347,11 +384,14 @@ mod tests {
     fn value_reference_is_the_position() {
         for (i, v) in VARS.iter().enumerate() {
             assert_eq!(v.vr as usize, i, "{} is at position {i}", v.name);
-            if v.id != Id::Output {
+            if (v.id as usize) < Id::Output as usize {
                 assert_eq!(v.id as usize, i, "{}: Id as usize is its value reference", v.name);
             }
+            if v.id != Id::Output {
+                assert_eq!(slot(v.id), i, "{}", v.name);
+            }
         }
-        assert_eq!(PARAMETERS_AND_INPUTS.len(), Id::Output as usize, "outputs come last");
+        assert_eq!(PARAMETERS_AND_INPUTS.len(), Id::Output as usize, "outputs come after 0.1.0's parameters");
     }
 
     #[test]
@@ -367,7 +407,7 @@ mod tests {
             }
         }
         let c_a = by_name("C_a").unwrap().describe();
-        assert!(c_a.contains("; allowed [0, 1e4]; < 0 = the scene's default (shear 1; pipe 0.01)"), "{c_a}");
+        assert!(c_a.contains("; allowed [0, 1e4]; < 0 = the scene's default (paper law: shear 1, pipe 0.01;"), "{c_a}");
     }
 
     #[test]
@@ -386,6 +426,9 @@ mod tests {
         ];
         for (k, name) in old.iter().enumerate() {
             assert_eq!(by_name(name).map(|v| v.vr), Some(18 + k as u32), "{name}");
+        }
+        for (k, name) in ["membrane_law", "Ca", "skalak_C", "mesh"].iter().enumerate() {
+            assert_eq!(by_name(name).map(|v| v.vr), Some(27 + k as u32), "{name}");
         }
     }
 
@@ -416,6 +459,8 @@ mod tests {
                 "scene" => r#"{"scene":"shear"}"#.to_string(),
                 "shape" => r#"{"shape":"sphere"}"#.to_string(),
                 "mesh_level" => r#"{"mesh_level":2}"#.to_string(),
+                "membrane_law" => r#"{"membrane_law":"skalak"}"#.to_string(),
+                "mesh" => r#"{"mesh":"icosahedral"}"#.to_string(),
                 k => format!(r#"{{"{k}":0.5}}"#),
             };
             capsule_lbm::SceneConfig::from_json(Some(&json)).unwrap_or_else(|e| panic!("{v}: {e}"));

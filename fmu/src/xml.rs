@@ -194,7 +194,7 @@ pub fn documentation() -> String {
          lattice steps and carries the remainder, so variable step sizes never drift.</p>\n\
          <h2>Conventions</h2><ul>\
          <li>The parameters' start values are those of the embedded default scene (shear, R = 6, G = 0.075, Re = 0.1, &nu; = 0.5).</li>\
-         <li>A parameter at its \"default\" value (0, an empty string, or a negative value for C_a, C_A, C_V, where 0 means \
+         <li>A parameter at its \"default\" value (0, an empty string, or a negative value for C_a, C_A, C_V, skalak_C, where 0 means \
          no such spring) is left out of the scene, and the scene's own default applies.</li>\
          <li>Lx, Ly, Lz give the domain together: all three, or all three 0 for the scene's default.</li>\
          <li>The inputs are ratios of the scene's nominal drive. Their start values (wall_velocity = 1, pressure_drop = 1) \

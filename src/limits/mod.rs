@@ -8,6 +8,7 @@ pub mod watchdog;
 use crate::coupling::CouplingVelocity;
 use crate::error::short;
 use crate::error::{Error, Result};
+use crate::membrane::Law;
 
 /// Most `equilibration_steps` a scene may ask for (about a day of a large scene's steps).
 pub const MAX_EQUILIBRATION_STEPS: u64 = 10_000_000;
@@ -98,5 +99,20 @@ pub fn k1_limit_formula(coupling: CouplingVelocity) -> &'static str {
     match coupling {
         CouplingVelocity::Paper => "2.6e-4·l0^1.24·(1 − 1.1·nu)",
         CouplingVelocity::Streamed => "0.039·l0",
+    }
+}
+
+/// The K¹ that [`k1_limit`] is compared with: K¹ itself for the paper's springs; for a
+/// finite-element law, the K¹ of a paper network (at `C_a` = 1, where [`k1_limit`] was
+/// measured) with the same in-plane P-wave modulus `K_s + G_s`, the modulus that sets the
+/// fastest membrane mode. `k1` is the law's equivalent K¹ of the same `G_s`
+/// (`crate::config::BodySpec::k1`), in whose units the paper network at `C_a` = 1 has
+/// `K_s + G_s = (3 + 16/3) G_s` and the law `(K_law/G_s + 1 + 16 C_a/3) G_s`
+/// (`docs/membrane.md`). An estimate from the paper law's measured limit, not measured for
+/// the finite-element laws; the watchdog stops a run that fails below it.
+pub fn stiffness_equivalent_k1(law: Law, k1: f64, c_a: f64) -> f64 {
+    match (law.shear_modulus(), law.area_modulus()) {
+        (Some(g_s), Some(k_s)) => k1 * (k_s / g_s + 1.0 + 16.0 / 3.0 * c_a) / (3.0 + 16.0 / 3.0),
+        _ => k1,
     }
 }

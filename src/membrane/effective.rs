@@ -10,6 +10,10 @@
 //!   (springs + local-area term + total-area term of Eq. 2.2);
 //! * surface Poisson ratio `ν_s = (K_s − G_s)/(K_s + G_s)`;
 //! * capillary number `Ca = μΓR/G_s = G K¹/G_s`.
+//!
+//! A finite-element [`super::Law`] gives its own `G_s` and linear `K_law`
+//! ([`super::Law::area_modulus`]) in place of the springs' shares:
+//! `K_s = K_law + K^a/⟨A_e0⟩ + K^A/A0`.
 
 use serde::{Deserialize, Serialize};
 
@@ -43,8 +47,11 @@ pub fn effective_moduli(m: &Membrane) -> EffectiveModuli {
     let mean_a0 = r.area / r.triangle_areas.len() as f64;
     let ratio = mean_l0_sq / mean_a0;
     let k1 = m.moduli.k1;
-    let shear = 3.0 / 16.0 * k1 * ratio;
-    let area_dilation = 3.0 / 8.0 * k1 * ratio + m.k_local_area() / mean_a0 + m.k_total_area() / r.area;
+    let (shear, in_plane_area) = match (m.law.shear_modulus(), m.law.area_modulus()) {
+        (Some(g_s), Some(k_s)) => (g_s, k_s),
+        _ => (3.0 / 16.0 * k1 * ratio, 3.0 / 8.0 * k1 * ratio),
+    };
+    let area_dilation = in_plane_area + m.k_local_area() / mean_a0 + m.k_total_area() / r.area;
     EffectiveModuli {
         shear,
         area_dilation,

@@ -4,7 +4,7 @@
 //!
 //! | term | energy | modulus |
 //! |---|---|---|
-//! | [`Term::Stretch`] | `½ Σ_m K_m ((l_m − l_m0)/l_m0)²` (2.1) | `K_m = K¹ l_m0²` |
+//! | [`Term::Stretch`] | `½ Σ_m K_m ((l_m − l_m0)/l_m0)²` (2.1), or `Σ_e A_e0 W_e` of a [`Law`] | `K_m = K¹ l_m0²`, or `G_s` |
 //! | [`Term::LocalArea`] | `½ K^a Σ_e ((A_e − A_e0)/A_e0)²` (2.2, first) | `K^a = C_a K̄_m` |
 //! | [`Term::TotalArea`] | `½ K^A ((A − A0)/A0)²` (2.2, second) | `K^A = C_A K̄_m` |
 //! | [`Term::Volume`] | `½ K^V ((V − V0)/V0)²` (2.3) | `K^V = C_V K̄_m` |
@@ -17,18 +17,23 @@
 //!   `∂A_e/∂r_a = n × (r_c − r_b)/(2|n|)`, cyclic in `(a, b, c)`;
 //! * volume from a fixed point `p`: `∂V/∂r_a = (r_b − p) × (r_c − p)/6`, cyclic.
 //!
+//! The in-plane term is the paper's springs unless the membrane has a finite-element
+//! [`Law`] (neo-Hookean or Skalak, [`super::laws`], equations and forces there).
+//!
 //! The stress-free state is the mesh given to [`Membrane::new`] (also for the disk).
 //! All sums run sequentially in element order, so results are bit-for-bit repeatable.
 
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
+use super::laws::{self, Law};
 use super::mesh::{Mesh, add_thirds};
 
 /// Elastic moduli of §2.1 / §3: `K¹` and the ratios `C_a`, `C_A`, `C_V` to `K̄_m`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Moduli {
-    /// `K¹ = K_m / l_m0²`, the spring modulus for shear strain (energy / length²).
+    /// `K¹ = K_m / l_m0²`, the spring modulus for shear strain (energy / length²). With a
+    /// finite-element [`Law`] it only sets `K̄_m`, the scale of `C_a`, `C_A` and `C_V`.
     pub k1: f64,
     /// `C_a = K^a / K̄_m`, local-area dilation ratio (Eq. 2.2, first term).
     pub c_a: f64,
@@ -62,6 +67,8 @@ pub struct Reference {
     pub mean_spring_modulus: f64,
     /// Rest vertex positions.
     pub positions: Vec<Vector3<f64>>,
+    /// `[p, q, r]` of each triangle's inverse rest metric (the finite-element laws).
+    pub inverse_metrics: Vec<[f64; 3]>,
     /// The three edge-neighbours of each triangle (for the watchdog's fold check).
     pub triangle_neighbours: Vec<[u32; 3]>,
 }
@@ -82,6 +89,7 @@ impl Reference {
             triangle_areas,
             vertex_areas,
             positions: mesh.positions.clone(),
+            inverse_metrics: (0..mesh.triangles.len()).map(|e| laws::inverse_metric(mesh.corners(e))).collect(),
             triangle_neighbours: mesh.triangle_neighbours(),
         }
     }
@@ -90,7 +98,7 @@ impl Reference {
 /// One of the four energy terms of Eqs. (2.1)–(2.3).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum Term {
-    /// Spring stretching `E¹`, Eq. (2.1).
+    /// In-plane strain: spring stretching `E¹`, Eq. (2.1), or the energy of the [`Law`].
     Stretch,
     /// Local (per-triangle) area dilation, Eq. (2.2) first term.
     LocalArea,
@@ -108,7 +116,7 @@ impl Term {
 /// Energy of each term (same units as `K¹ l²`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct EnergyParts {
-    /// `E¹`, Eq. (2.1).
+    /// `E¹`, Eq. (2.1), or the [`Law`]'s strain energy.
     pub stretch: f64,
     /// Local-area part of `E^A`, Eq. (2.2).
     pub local_area: f64,
@@ -144,7 +152,7 @@ impl EnergyParts {
     }
 }
 
-/// The membrane: current mesh, its stress-free reference and the moduli.
+/// The membrane: current mesh, its stress-free reference, the moduli and the in-plane law.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Membrane {
     /// Current (deformed) mesh; its positions are the state.
@@ -153,13 +161,20 @@ pub struct Membrane {
     pub reference: Reference,
     /// Elastic moduli.
     pub moduli: Moduli,
+    /// In-plane law of [`Term::Stretch`].
+    pub law: Law,
 }
 
 impl Membrane {
-    /// Takes `mesh` as the stress-free state.
+    /// Takes `mesh` as the stress-free state, with the paper's springs.
     pub fn new(mesh: Mesh, moduli: Moduli) -> Membrane {
+        Membrane::with_law(mesh, moduli, Law::Springs)
+    }
+
+    /// Takes `mesh` as the stress-free state, with the in-plane `law`.
+    pub fn with_law(mesh: Mesh, moduli: Moduli, law: Law) -> Membrane {
         let reference = Reference::new(&mesh, moduli.k1);
-        Membrane { mesh, reference, moduli }
+        Membrane { mesh, reference, moduli, law }
     }
 
     /// `K^a = C_a K̄_m` (Eq. 2.2).
@@ -242,7 +257,8 @@ impl Membrane {
     /// Energy of `term`; adds its forces to `out` when given.
     fn evaluate(&self, term: Term, out: Option<&mut [Vector3<f64>]>) -> f64 {
         match term {
-            Term::Stretch => self.stretch(out),
+            Term::Stretch if self.law == Law::Springs => self.stretch(out),
+            Term::Stretch => self.strain(out),
             Term::LocalArea => self.local_area(out),
             Term::TotalArea => self.total_area(out),
             Term::Volume => self.volume(out),
@@ -263,6 +279,23 @@ impl Membrane {
                 let fj = d * (-k_m * strain / (l0 * l));
                 f[j as usize] += fj;
                 f[k as usize] -= fj;
+            }
+        }
+        energy
+    }
+
+    /// `Σ_e A_e0 W_e` of the finite-element [`Law`] ([`super::laws`]).
+    fn strain(&self, mut out: Option<&mut [Vector3<f64>]>) -> f64 {
+        let r = &self.reference;
+        let mut energy = 0.0;
+        for (e, idx) in self.mesh.triangles.iter().enumerate() {
+            let corners = self.mesh.corners(e);
+            let (w, f) = laws::triangle(self.law, corners, r.inverse_metrics[e], r.triangle_areas[e]);
+            energy += w;
+            if let Some(out) = out.as_deref_mut() {
+                for (&i, f) in idx.iter().zip(f) {
+                    out[i as usize] += f;
+                }
             }
         }
         energy

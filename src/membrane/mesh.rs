@@ -5,9 +5,11 @@
 //! of Eq. (2.1). Triangles are oriented counter-clockwise seen from outside, so
 //! `(b − a) × (c − a)` is the outward normal.
 //!
-//! Two shapes are provided, both built from a regular octahedron refined by midpoint
-//! subdivision and radial projection (Ramanujan & Pozrikidis 1998; Sui et al. 2008):
-//! [`Mesh::sphere`] and the Evans–Fung red-cell disk [`Mesh::biconcave`].
+//! Two shapes are provided, [`Mesh::sphere`] and the Evans–Fung red-cell disk
+//! [`Mesh::biconcave`], each mapped from a unit-sphere triangulation of a [`MeshKind`]:
+//! the paper's octahedron refined by midpoint subdivision and radial projection
+//! (Ramanujan & Pozrikidis 1998; Sui et al. 2008), or a geodesic icosahedron, whose
+//! triangles are closer to equal.
 //!
 //! # Example
 //! ```
@@ -36,6 +38,48 @@ pub const TARGET_MEAN_EDGE: f64 = 1.5;
 /// Highest subdivision level [`default_level`] will return (65 538 vertices).
 pub const MAX_LEVEL: u32 = 7;
 
+/// The unit-sphere triangulation a mesh is built from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MeshKind {
+    /// Octahedron refined `n` times by midpoint subdivision: `V = 4·4ⁿ + 2`, `T = 8·4ⁿ`,
+    /// `E = 12·4ⁿ` (the paper's).
+    #[default]
+    Octahedral,
+    /// Icosahedron with each edge cut into `k` = [`icosahedral_frequency`]`(n)` parts, the
+    /// face grid projected radially: `V = 10k² + 2`, `T = 20k²`, `E = 30k²`, the vertex count
+    /// nearest the octahedral mesh's at the same level.
+    Icosahedral,
+}
+
+impl MeshKind {
+    /// `(vertices, triangles, edges)` of the mesh at `level`.
+    pub fn counts(self, level: u32) -> (u64, u64, u64) {
+        let (v, t) = match self {
+            MeshKind::Octahedral => (4u64 << (2 * level.min(30)), 8u64 << (2 * level.min(30))),
+            MeshKind::Icosahedral => {
+                let k = u64::from(icosahedral_frequency(level));
+                (10 * k * k, 20 * k * k)
+            }
+        };
+        (v + 2, t, 3 * t / 2)
+    }
+
+    /// The unit sphere of this kind at `level`, centred at the origin.
+    pub fn unit_sphere(self, level: u32) -> Mesh {
+        match self {
+            MeshKind::Octahedral => (0..level).fold(octahedron(), |m, _| subdivide(&m)),
+            MeshKind::Icosahedral => geodesic(icosahedral_frequency(level)),
+        }
+    }
+}
+
+/// Edge frequency `k` of the icosahedral mesh at `level`: `round(2ⁿ·√0.4)`, at least 1, so
+/// that `10k² + 2` is near the octahedral `4·4ⁿ + 2` (level 3: k = 5, 252 vertices against 258).
+pub fn icosahedral_frequency(level: u32) -> u32 {
+    ((f64::from(1u32 << level.min(20)) * 0.4f64.sqrt()).round() as u32).max(1)
+}
+
 /// A closed, outward-oriented triangle mesh.
 ///
 /// Invariants: every index is `< positions.len()`; triangles are counter-clockwise seen
@@ -61,7 +105,12 @@ impl Mesh {
     /// Sphere of `radius` about `center`: each octahedron face split into `4^level`
     /// triangles. `V = 4·4^n + 2`, `T = 8·4^n`, `E = 12·4^n` (level 3: 258, 512, 768).
     pub fn sphere(level: u32, radius: f64, center: Vector3<f64>) -> Mesh {
-        let mut mesh = unit_sphere(level);
+        Mesh::sphere_of(MeshKind::Octahedral, level, radius, center)
+    }
+
+    /// Sphere of `radius` about `center` from the unit sphere of `kind` at `level`.
+    pub fn sphere_of(kind: MeshKind, level: u32, radius: f64, center: Vector3<f64>) -> Mesh {
+        let mut mesh = kind.unit_sphere(level);
         for p in &mut mesh.positions {
             *p = center + *p * radius;
         }
@@ -79,8 +128,16 @@ impl Mesh {
     /// # Panics
     /// If `axis > 2`.
     pub fn biconcave(level: u32, radius: f64, center: Vector3<f64>, axis: usize) -> Mesh {
+        Mesh::biconcave_of(MeshKind::Octahedral, level, radius, center, axis)
+    }
+
+    /// [`Mesh::biconcave`] mapped from the unit sphere of `kind`.
+    ///
+    /// # Panics
+    /// If `axis > 2`.
+    pub fn biconcave_of(kind: MeshKind, level: u32, radius: f64, center: Vector3<f64>, axis: usize) -> Mesh {
         assert!(axis < 3, "axis must be 0, 1 or 2, got {axis}");
-        let mut mesh = unit_sphere(level);
+        let mut mesh = kind.unit_sphere(level);
         for p in &mut mesh.positions {
             *p = center + evans_fung_map(*p, radius, axis);
         }
@@ -197,11 +254,6 @@ pub fn default_level(radius: f64) -> u32 {
     MAX_LEVEL
 }
 
-/// Unit sphere at the origin: octahedron refined `level` times.
-fn unit_sphere(level: u32) -> Mesh {
-    (0..level).fold(octahedron(), |m, _| subdivide(&m))
-}
-
 /// Regular octahedron with vertices on the unit axes, faces oriented outward.
 fn octahedron() -> Mesh {
     let positions: Vec<Vector3<f64>> =
@@ -215,6 +267,89 @@ fn octahedron() -> Mesh {
         }
     }
     Mesh::from_triangles(positions, triangles)
+}
+
+/// Regular icosahedron with unit-length vertices, faces oriented outward.
+fn icosahedron() -> Mesh {
+    let phi = (1.0 + 5f64.sqrt()) / 2.0;
+    let mut positions = Vec::with_capacity(12);
+    for (a, b) in [(-1.0, phi), (1.0, phi), (-1.0, -phi), (1.0, -phi)] {
+        positions.push(Vector3::new(a, b, 0.0).normalize());
+    }
+    for (a, b) in [(-1.0, phi), (1.0, phi), (-1.0, -phi), (1.0, -phi)] {
+        positions.push(Vector3::new(0.0, a, b).normalize());
+    }
+    for (a, b) in [(-1.0, phi), (1.0, phi), (-1.0, -phi), (1.0, -phi)] {
+        positions.push(Vector3::new(b, 0.0, a).normalize());
+    }
+    // The faces are the vertex triples at mutual distance 2 (the edge length of (±1, ±φ, 0)).
+    let edge = 2.0 / (1.0 + phi * phi).sqrt();
+    let near = |i: usize, j: usize| ((positions[i] - positions[j]).norm() - edge).abs() < 1e-9;
+    let mut triangles = Vec::with_capacity(20);
+    for i in 0..12 {
+        for j in i + 1..12 {
+            for k in j + 1..12 {
+                if near(i, j) && near(j, k) && near(i, k) {
+                    triangles.push(outward([i as u32, j as u32, k as u32], &positions));
+                }
+            }
+        }
+    }
+    Mesh::from_triangles(positions, triangles)
+}
+
+/// Icosahedron whose faces are each cut into `k²` triangles on the barycentric grid of
+/// spacing `1/k`, every grid point projected onto the unit sphere. A point on an edge is
+/// made once, from the edge's endpoints in index order, so that faces share it exactly.
+fn geodesic(k: u32) -> Mesh {
+    let base = icosahedron();
+    let mut positions = base.positions.clone();
+    let mut edge_points: HashMap<(u32, u32, u32), u32> = HashMap::new();
+    let mut triangles = Vec::with_capacity(20 * (k * k) as usize);
+    for &[a, b, c] in &base.triangles {
+        // grid[i][j]: the point with weights (k − i − j, i, j) on (a, b, c).
+        let mut grid: Vec<Vec<u32>> = Vec::with_capacity(k as usize + 1);
+        for i in 0..=k {
+            let row = (0..=k - i)
+                .map(|j| {
+                    let weights = [(a, k - i - j), (b, i), (c, j)];
+                    grid_point(&base.positions, &mut positions, &mut edge_points, weights)
+                })
+                .collect();
+            grid.push(row);
+        }
+        for i in 0..k as usize {
+            for j in 0..k as usize - i {
+                triangles.push([grid[i][j], grid[i + 1][j], grid[i][j + 1]]);
+                if i + j + 1 < k as usize {
+                    triangles.push([grid[i + 1][j], grid[i + 1][j + 1], grid[i][j + 1]]);
+                }
+            }
+        }
+    }
+    Mesh::from_triangles(positions, triangles)
+}
+
+/// The index of the grid point with integer `weights` (summing to the frequency) on a face's corners:
+/// a corner itself, a shared edge point (made once), or a new interior point.
+fn grid_point(
+    corners: &[Vector3<f64>],
+    positions: &mut Vec<Vector3<f64>>,
+    edge_points: &mut HashMap<(u32, u32, u32), u32>,
+    weights: [(u32, u32); 3],
+) -> u32 {
+    let mut on: Vec<(u32, u32)> = weights.into_iter().filter(|&(_, w)| w > 0).collect();
+    on.sort_unstable();
+    let mut push = |on: &[(u32, u32)]| {
+        let p: Vector3<f64> = on.iter().map(|&(v, w)| corners[v as usize] * f64::from(w)).sum();
+        positions.push(p.normalize());
+        (positions.len() - 1) as u32
+    };
+    match on.as_slice() {
+        [(v, _)] => *v,
+        [(lo, _), (hi, w)] => *edge_points.entry((*lo, *hi, *w)).or_insert_with(|| push(&on)),
+        _ => push(&on),
+    }
 }
 
 /// Reorders `t` so that its normal points away from the origin.

@@ -6,6 +6,11 @@
 #![allow(dead_code)]
 
 pub mod body;
+pub mod membrane;
+
+pub use rng::SplitMix64;
+
+mod rng;
 
 use std::path::Path;
 
