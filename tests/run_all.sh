@@ -30,7 +30,7 @@ cargo test --release --workspace --test header --test generated
 echo "== [${SECONDS} s] Fast tier: unit tests, C ABI, traces, scenes, small flows"
 cargo test --release --workspace --lib --test cli --test killed_writer --test trace --test scene_explicit \
   --test scene_errors --test scene_memory --test bounded_work --test state_checks --test sim_state \
-  --test fluid_determinism --test fluid_dispatch --test membrane_forces --test membrane_mesh --test membrane_metrics
+  --test fluid_determinism --test fluid_dispatch --test membrane_forces --test membrane_laws --test membrane_mesh --test membrane_metrics
 if $fast; then
   echo "== [${SECONDS} s] fast tier passed (the full tier: bash tests/run_all.sh)"
   exit 0

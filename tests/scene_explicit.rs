@@ -42,16 +42,26 @@ fn every_scene_kind_resolves_to_the_same_numbers() {
 
 #[test]
 fn the_explicit_scene_runs_bit_for_bit_the_same() {
-    let json = r#"{"scene":"shear","radius":4,"domain":[24,16,24],"G":0.1,"Re":0.1,"nu":0.1,"threads":1}"#;
-    let (a, b) = round_trip(json);
-    let (mut a, mut b) = (Simulation::new(a).unwrap(), Simulation::new(b).unwrap());
-    a.run_steps(40).unwrap();
-    b.run_steps(40).unwrap();
-    let bits = |v: Vec<f64>| v.into_iter().map(f64::to_bits).collect::<Vec<_>>();
-    assert_eq!(bits(a.velocity_field()), bits(b.velocity_field()));
-    assert_eq!(a.vertices(), b.vertices());
-    assert_eq!(format!("{:?}", a.observables()), format!("{:?}", b.observables()));
-    assert!(a.observables().d_xz > 0.0);
+    for json in [
+        r#"{"scene":"shear","radius":4,"domain":[24,16,24],"G":0.1,"Re":0.1,"nu":0.1,"threads":1}"#,
+        r#"{"scene":"shear","radius":4,"domain":[24,16,24],"Ca":0.1,"Re":0.1,"nu":0.1,"threads":1,"membrane_law":"neo_hookean","mesh":"icosahedral"}"#,
+    ] {
+        let (a, b) = round_trip(json);
+        let (mut a, mut b) = (Simulation::new(a).unwrap(), Simulation::new(b).unwrap());
+        a.run_steps(40).unwrap();
+        b.run_steps(40).unwrap();
+        let bits = |v: Vec<f64>| v.into_iter().map(f64::to_bits).collect::<Vec<_>>();
+        assert_eq!(bits(a.velocity_field()), bits(b.velocity_field()));
+        assert_eq!(a.vertices(), b.vertices());
+        assert_eq!(format!("{:?}", a.observables()), format!("{:?}", b.observables()));
+        assert!(a.observables().d_xz > 0.0);
+        // The trace's `/scene` is this serialisation: it carries the membrane keys.
+        let scene = serde_json::to_value(a.scene()).unwrap();
+        let config = serde_json::from_str::<serde_json::Value>(json).unwrap();
+        for key in ["membrane_law", "mesh", "Ca"] {
+            assert_eq!(scene["config"].get(key), config.get(key), "{key}");
+        }
+    }
 }
 
 #[test]

@@ -47,11 +47,11 @@ pub fn run_shear(json: &str, t_end: f64, dt: f64) -> Result<Run, capsule_lbm::Er
     let l = sc.grid.length.map(|v| v as f64);
     let nodes = sc.grid.length.iter().product();
     let k1 = sc.body.as_ref().map_or(f64::NAN, |b| b.k1);
-    let g = sc.g;
+    let (g, law_ca) = (sc.g, sc.ca);
     let t0 = Instant::now();
     let mut sim = Simulation::new(sc)?;
     let eff = effective_moduli(sim.membrane().expect("body"));
-    let ca = eff.capillary_number(g, k1);
+    let ca = law_ca.unwrap_or_else(|| eff.capillary_number(g, k1));
     let d_small = taylor_small_deformation(ca, eff.poisson);
     let mut samples = Vec::new();
     let record = |sim: &Simulation, samples: &mut Vec<Sample>| {
