@@ -116,3 +116,27 @@ fn an_isotropic_stretch_gives_the_analytic_tension() {
         }
     }
 }
+
+/// `effective_moduli` gives the law's `G_s` and an area modulus that matches the energy of a
+/// small uniform dilation, `E ≈ ½ K_s α² A0` for area strain α (the springs' check in
+/// `tests/membrane_effective.rs`, here with a finite-element law and its own area term off).
+#[test]
+fn effective_moduli_match_the_energy_of_a_small_dilation() {
+    use capsule_lbm::membrane::effective_moduli;
+    for law in laws() {
+        let c = Vector3::zeros();
+        let mut m = membrane(Mesh::sphere(3, 6.0, c), law);
+        let eff = effective_moduli(&m);
+        let alpha: f64 = 1e-4;
+        for p in &mut m.mesh.positions {
+            *p *= (1.0 + alpha).sqrt();
+        }
+        let k_energy = 2.0 * m.energy_of(Term::Stretch) / (alpha * alpha * m.reference.area);
+        println!(
+            "{law:?}: K_s {:.6} from the energy, {:.6} declared, nu_s {:.4}",
+            k_energy, eff.area_dilation, eff.poisson
+        );
+        assert_eq!(Some(eff.shear), law.shear_modulus());
+        assert!((k_energy / eff.area_dilation - 1.0).abs() < 1e-3, "{law:?}");
+    }
+}
