@@ -7,6 +7,11 @@
 
 pub mod body;
 pub mod fuzz;
+pub mod membrane;
+
+pub use rng::SplitMix64;
+
+mod rng;
 
 use std::path::Path;
 
