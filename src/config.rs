@@ -7,11 +7,11 @@
 pub use crate::coupling::CouplingVelocity;
 use crate::error::{Error, Result, short};
 use crate::grid::{Boundary, Grid};
-use crate::limits::check_viscosity_accuracy;
 use crate::limits::{MAX_EQUILIBRATION_STEPS, MAX_STEPS_PER_TIME};
 pub use crate::limits::{
     MAX_VISCOSITY_ERROR, NU_MAX, k1_limit, k1_limit_formula, nu_max, speed_limit, stiffness_equivalent_k1,
 };
+use crate::limits::{check_inner_viscosity, check_viscosity_accuracy};
 use crate::membrane::{Law, Mesh, MeshKind};
 pub use crate::real::Precision;
 use serde::{Deserialize, Serialize};
@@ -758,6 +758,9 @@ impl Scene {
         pressure_drop = if kind == SceneKind::Shear { 0.0 } else { pressure_drop };
 
         let body = Self::resolve_body(c, kind, shape, radius, &grid, nu, drive_scale)?;
+        if let Some(b) = &body {
+            check_inner_viscosity(eta, nu, b.radius)?;
+        }
         let modulus_scale = match kind {
             SceneKind::Shear => nu * drive_scale * radius,
             _ => nu * drive_scale,

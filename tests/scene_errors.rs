@@ -47,6 +47,8 @@ const CASES: &[(&str, &[&str])] = &[
     (r#"{"radius":-1e-300}"#, &["parameter `radius` = -1e-300"]),
     (r#"{"viscosity_ratio":1e300}"#, &["parameter `viscosity_ratio` = 1e300"]),
     (r#"{"viscosity_ratio":1e-300,"phase_field":"off"}"#, &["`phase_field`", "`viscosity_ratio` = 1e-300"]),
+    // μ_B = ην = 5e-325 inside the default body (R = 6): far below what the scheme resolves.
+    (r#"{"viscosity_ratio":5e-324}"#, &["parameter `viscosity_ratio` = 5e-324", "mu_B", "use viscosity_ratio >= "]),
     (r#"{"K1":1e300}"#, &["parameter `K1` = 1e300"]),
     (r#"{"G":1e-300}"#, &["too stiff", "`G`"]),
     (r#"{"G":1e300}"#, &["parameter `G` = 1e300"]),

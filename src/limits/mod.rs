@@ -73,6 +73,32 @@ pub(crate) fn check_viscosity_accuracy(nu: f64, radius: f64) -> Result<()> {
     )))
 }
 
+/// As [`check_viscosity_accuracy`] for the body's inner fluid, `μ_B = ην`: a
+/// `viscosity_ratio` below 1 that leaves μ_B too small for the scheme at the body's scale is
+/// refused, naming the smallest ratio that passes.
+pub(crate) fn check_inner_viscosity(eta: f64, nu: f64, radius: f64) -> Result<()> {
+    use crate::fluid::dispersion::{body_wavenumber, smallest_accurate_nu, viscosity_error};
+    let k = body_wavenumber(radius);
+    if eta >= 1.0
+        || viscosity_error(eta * nu, k) <= MAX_VISCOSITY_ERROR
+        || std::env::var_os("CAPSULE_NO_PREFLIGHT").is_some()
+    {
+        return Ok(());
+    }
+    let mu_min = smallest_accurate_nu(k, MAX_VISCOSITY_ERROR);
+    Err(Error::out_of_range(
+        "viscosity_ratio",
+        short(eta),
+        &format!(
+            "mu_B = viscosity_ratio·nu = {} is below {mu_min:.4}, the smallest viscosity the scheme keeps within +{:.0} % \
+             at radius {radius}; use viscosity_ratio >= {:.4}",
+            short(eta * nu),
+            100.0 * MAX_VISCOSITY_ERROR,
+            mu_min / nu
+        ),
+    ))
+}
+
 /// Largest stable K¹ of the explicit membrane coupling (the step order of §2.4 moves the
 /// particles with u(t) and feeds back forces of r(t), so stiff membranes blow up), from
 /// `examples/probes/membrane_stability.rs`: a sphere at rest stretched by 5 % is stable when the

@@ -20,8 +20,8 @@ pub fn check_fluid(report: &StepReport, nu: f64, step: u64) -> Result<(), Error>
         return Err(Error::new(
             ErrorKind::Unstable,
             format!(
-                "step {step}: non-finite velocity near cell ({x}, {y}, {z}); the run blew up. \
-                 Likely cause: a membrane too stiff for the explicit coupling (lower K1 or raise G), or a drive too strong for nu"
+                "step {step}: non-finite velocity near cell ({x}, {y}, {z}); the run blew up: a membrane \
+                 too stiff for the explicit coupling (lower K1, raise G) or a drive too strong for nu?"
             ),
         ));
     }
@@ -29,8 +29,8 @@ pub fn check_fluid(report: &StepReport, nu: f64, step: u64) -> Result<(), Error>
         return Err(Error::new(
             ErrorKind::Unstable,
             format!(
-                "step {step}: max |u| = {:.4} at cell ({x}, {y}, {z}) exceeds the stability bound {bound:.4} \
-                 (1.5·(0.1 + 0.5·nu)). Likely cause: Mach number too high (lower Re or the drive), or a membrane force spike",
+                "step {step}: max |u| = {:.4} at cell ({x}, {y}, {z}) passes the stability bound {bound:.4} = \
+                 1.5(0.1 + nu/2): Mach number too high (lower Re or the drive) or a membrane force spike",
                 report.max_speed
             ),
         ));
