@@ -397,6 +397,12 @@ impl Simulation {
     /// ⌊t · steps_per_time⌋ and carries the remainder, so repeated calls never drift. Refuses
     /// a `t` that implies more than [`MAX_STEPS_PER_CALL`] steps from now.
     pub fn advance_to(&mut self, t: f64) -> Result<()> {
+        self.advance_to_polling(t, &mut || false)
+    }
+
+    /// [`Simulation::advance_to`], calling `poll` between lattice steps as
+    /// [`Simulation::advance_polling`] does.
+    pub fn advance_to_polling(&mut self, t: f64, poll: &mut dyn FnMut() -> bool) -> Result<()> {
         if !t.is_finite() || t < self.obs.time {
             return Err(Error::out_of_range(
                 "t",
@@ -405,7 +411,7 @@ impl Simulation {
             ));
         }
         let target = self.target_steps("t", t, t)?;
-        self.run_to(t, target, &mut || false)
+        self.run_to(t, target, poll)
     }
 
     /// The lattice step count at scene time `t`, the target of a call whose argument `name`

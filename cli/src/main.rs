@@ -298,9 +298,10 @@ fn output_times(time: f64, interval: f64) -> Result<Vec<f64>, Error> {
     Ok((1..=n).map(|k| if k == n { time } else { decimal(k as f64 * interval) }).collect())
 }
 
-/// SIGINT and SIGTERM caught for `run`: the first sets a flag that the run checks before each
-/// output time, so that it stops there and finishes its CSV and trace; a second one while the
-/// run is stopping exits at once with the shell's status for the signal.
+/// SIGINT and SIGTERM caught for `run`: the first sets a flag that the run polls between
+/// lattice steps, so that it stops at the next one and finishes its CSV (a last row at the
+/// time reached) and trace; a second one while the run is stopping exits at once with the
+/// shell's status for the signal.
 struct StopSignal {
     signal: Arc<AtomicUsize>,
 }
@@ -353,9 +354,17 @@ fn run_scene(
         if stop.received().is_some() {
             break;
         }
-        if let Err(e) = sim.advance_to(t) {
-            result = Err(e);
-            break;
+        let stopped = || stop.received().is_some();
+        match sim.advance_to_polling(t, &mut || stopped()) {
+            Ok(()) => {}
+            Err(e) if e.kind() == capsule_lbm::ErrorKind::Cancelled && stopped() => {
+                writeln!(out, "{}", csv_row(sim.observables())).map_err(io)?;
+                break;
+            }
+            Err(e) => {
+                result = Err(e);
+                break;
+            }
         }
         writeln!(out, "{}", csv_row(sim.observables())).map_err(io)?;
         bar.set_position(k as u64 + 1);

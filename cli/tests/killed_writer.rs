@@ -71,6 +71,39 @@ fn sigterm_finishes_the_trace_and_exits_143() {
     stopped_by("-TERM", 143);
 }
 
+/// With one output time far away, a signal still stops the run at the next lattice step:
+/// the run ends within seconds with a last CSV row and a complete trace, not at t* = 1000.
+#[test]
+fn a_signal_stops_a_run_between_output_times() {
+    let (path, scene, csv) = (tmp("between.mcap"), tmp("between.json"), tmp("between.csv"));
+    std::fs::write(&scene, SCENE).unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_capsule-lbm"))
+        .args(["run", scene.to_str().unwrap(), "--time", "1000", "--interval", "1000", "--quiet"])
+        .args(["--csv", csv.to_str().unwrap(), "--trace", path.to_str().unwrap()])
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    send(&child, "-INT");
+    let sent = std::time::Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        if sent.elapsed().as_secs() > 20 {
+            child.kill().unwrap();
+            panic!("the run did not stop within 20 s of SIGINT");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    };
+    assert_eq!(status.code(), Some(130), "{status:?}");
+    let rows = std::fs::read_to_string(&csv).unwrap().lines().count();
+    assert_eq!(rows, 3, "header, t* = 0 and the time reached");
+    let t = Trace::read(&path, false).unwrap_or_else(|e| panic!("{e}"));
+    assert!(t.complete);
+    let r = trace::replay(&t, Some(1)).unwrap();
+    assert_eq!(r.divergence, None);
+}
+
 #[test]
 fn killed_writer_leaves_a_readable_file() {
     let (mut child, path) = start_writer("killed");
