@@ -195,6 +195,19 @@ const char *capsule_status_str(int32_t status);
 int32_t capsule_init(const char *scene_json, CapsuleSim **out, char *err, size_t err_len);
 
 /*
+ The message of the calling thread's last failed `capsule_init` ("" if none failed), for a
+ host whose `err` buffer was too short: copies it into `err` as `capsule_init` does (at most
+ `err_len` bytes, truncated at a UTF-8 boundary, NUL-terminated when `err_len > 0`; `err`
+ may be NULL) and writes its full length in bytes, without the NUL, to `*needed` (like
+ `snprintf`: a buffer of `*needed + 1` bytes holds it). Later successful calls keep it.
+ Statuses: `CAPSULE_STATUS_NULL_ARGUMENT` for a NULL `needed`.
+
+ # Safety
+ `err` is NULL or points to `err_len` writable bytes; `needed` is NULL or writable.
+ */
+int32_t capsule_last_init_error(char *err, size_t err_len, size_t *needed);
+
+/*
  Destroys an instance made by `capsule_init`: closes its trace (if open), joins its
  worker threads and frees its memory, including the string of `capsule_last_error`.
  NULL is a no-op. The pointer must not be used afterwards.

@@ -130,6 +130,24 @@ fn init_rejects_null_out_and_reports_it() {
 }
 
 #[test]
+fn a_short_init_buffer_can_fetch_the_whole_message_and_its_length() {
+    let json = CString::new(r#"{"radius":"4"}"#).unwrap();
+    let (mut sim, mut short) = (null_mut(), [0 as c_char; 8]);
+    let s = unsafe { capsule_init(json.as_ptr(), &mut sim, short.as_mut_ptr(), short.len()) };
+    assert_eq!(s, CapsuleStatus::InvalidArgument as i32);
+    assert_eq!(unsafe { CStr::from_ptr(short.as_ptr()) }.to_bytes(), b"capsule");
+    let mut needed = 0usize;
+    assert_eq!(unsafe { capsule_last_init_error(null_mut(), 0, &mut needed) }, 0);
+    assert!(needed > 8);
+    let mut full = vec![0 as c_char; needed + 1];
+    assert_eq!(unsafe { capsule_last_init_error(full.as_mut_ptr(), full.len(), &mut needed) }, 0);
+    let msg = unsafe { CStr::from_ptr(full.as_ptr()) }.to_str().unwrap();
+    assert_eq!(msg.len(), needed);
+    assert!(msg.starts_with("capsule_init: ") && msg.contains("`radius`"), "{msg}");
+    assert_eq!(unsafe { capsule_last_init_error(null_mut(), 0, null_mut()) }, NULL_ARG);
+}
+
+#[test]
 fn init_null_or_empty_is_the_embedded_default() {
     let empty = CString::new("").unwrap();
     let reference = match Simulation::from_json(None) {

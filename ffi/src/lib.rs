@@ -233,10 +233,40 @@ pub unsafe extern "C" fn capsule_init(
                 // SAFETY: the caller's contract.
                 unsafe { out.write(std::ptr::null_mut()) };
             }
-            copy_message(&format!("capsule_init: {}", f.message), err, err_len);
+            let message = format!("capsule_init: {}", f.message);
+            copy_message(&message, err, err_len);
+            LAST_INIT_ERROR.with(|m| *m.borrow_mut() = message);
             f.status as i32
         }
     }
+}
+
+thread_local! {
+    /// The message of the calling thread's last failed `capsule_init`.
+    static LAST_INIT_ERROR: std::cell::RefCell<String> = const { std::cell::RefCell::new(String::new()) };
+}
+
+/// The message of the calling thread's last failed `capsule_init` ("" if none failed), for a
+/// host whose `err` buffer was too short: copies it into `err` as `capsule_init` does (at most
+/// `err_len` bytes, truncated at a UTF-8 boundary, NUL-terminated when `err_len > 0`; `err`
+/// may be NULL) and writes its full length in bytes, without the NUL, to `*needed` (like
+/// `snprintf`: a buffer of `*needed + 1` bytes holds it). Later successful calls keep it.
+/// Statuses: `CAPSULE_STATUS_NULL_ARGUMENT` for a NULL `needed`.
+///
+/// # Safety
+/// `err` is NULL or points to `err_len` writable bytes; `needed` is NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn capsule_last_init_error(err: *mut c_char, err_len: usize, needed: *mut usize) -> i32 {
+    if needed.is_null() {
+        return CapsuleStatus::NullArgument as i32;
+    }
+    LAST_INIT_ERROR.with(|m| {
+        let m = m.borrow();
+        copy_message(&m, err, err_len);
+        // SAFETY: checked non-NULL; the caller's contract.
+        unsafe { needed.write(m.len()) };
+    });
+    CapsuleStatus::Ok as i32
 }
 
 /// Destroys an instance made by `capsule_init`: closes its trace (if open), joins its
