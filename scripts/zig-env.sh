@@ -24,6 +24,12 @@ cat >"$_capsule_zigcc.tmp" <<WRAPPER
 export CARGO_ZIGBUILD_ZIG_COMMAND='$_capsule_venv/bin/python'
 export CARGO_ZIGBUILD_ZIG_COMMAND_ARGS='-m ziglang'
 export CARGO_ZIGBUILD_ZIG_VERSION='$("$_capsule_venv/bin/python" -m ziglang version)'
+# A binary that links libpython (the Python crate's own test binary, which embeds the
+# interpreter) needs the glibc that interpreter was built against, so it is linked natively;
+# nothing that ships links libpython (an extension module takes its symbols from the host).
+for arg in "\$@"; do
+  case "\$arg" in -lpython*|*/libpython*) exec cc "\$@" ;; esac
+done
 exec '$_capsule_venv/bin/cargo-zigbuild' zig cc -- -g -fno-sanitize=all -target x86_64-linux-gnu.2.17 "\$@"
 WRAPPER
 chmod +x "$_capsule_zigcc.tmp"
