@@ -444,7 +444,7 @@ mod tests {
         for (k, name) in old.iter().enumerate() {
             assert_eq!(by_name(name).map(|v| v.vr), Some(18 + k as u32), "{name}");
         }
-        for (k, name) in ["membrane_law", "Ca", "skalak_C", "mesh"].iter().enumerate() {
+        for (k, name) in ["threads", "membrane_law", "Ca", "skalak_C", "mesh"].iter().enumerate() {
             assert_eq!(by_name(name).map(|v| v.vr), Some(27 + k as u32), "{name}");
         }
     }
