@@ -406,7 +406,12 @@ impl Instance {
             // slave stays at `t` and may take another step.
             Err(e) if e.kind() == ErrorKind::InvalidInput => Err(Failure {
                 status: fmi2::DISCARD,
-                message: format!("the step from t = {t} to {} was refused: {}", current + h, e.message()),
+                message: format!(
+                    "the step from t = {} to {} was refused: {}",
+                    short(t),
+                    short(current + h),
+                    e.message()
+                ),
             }),
             Err(e) => {
                 self.mode = Mode::Error;

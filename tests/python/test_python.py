@@ -507,8 +507,11 @@ def test_ctrl_c_interrupts_a_long_step():
     import subprocess
     import sys
 
+    # The child restores Python's Ctrl-C handler: a shell that starts the test run in the
+    # background passes SIGINT on ignored, and Python then installs none.
     child = r"""
-import sys, time
+import signal, sys, time
+signal.signal(signal.SIGINT, signal.default_int_handler)
 from capsule_lbm import Simulation
 sim = Simulation({"scene": "shear", "shape": "none", "domain": [8, 4, 16], "wall_velocity": 0.01,
                   "nu": 0.1, "threads": 1})

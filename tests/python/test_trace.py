@@ -343,7 +343,10 @@ def test_a_signal_finishes_the_trace(tmp_path, sig, status):
     msgs, counts = indexed_messages(path)
     outputs = [m for topic, _, m in msgs if topic == "/outputs"]
     assert len(outputs) >= 2
-    assert [o["steps"] for o in outputs] == [80 * k for k in range(len(outputs))]
+    # Every output time's row (80 steps apart), then the row of the step the signal stopped at.
+    steps = [o["steps"] for o in outputs]
+    assert steps[:-1] == [80 * k for k in range(len(outputs) - 1)]
+    assert steps[-2] <= steps[-1] <= steps[-2] + 80
     assert counts["/outputs"] == len(outputs) and counts["/inputs"] == len(outputs)
     assert sum(counts.values()) == len(msgs)
     assert "bit-identical" in cli("replay", path).stdout
