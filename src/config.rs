@@ -68,6 +68,17 @@ pub enum PhaseMode {
     Off,
 }
 
+/// What marks fluid B, the bodies' contents, when η ≠ 1.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum InteriorMarker {
+    /// The membranes, read at every step ([`crate::interior`]).
+    #[default]
+    Membrane,
+    /// The order parameter φ of the paper's two-phase model, §2.3.
+    PhaseField,
+}
+
 /// The body's initial (and stress-free) shape.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -131,6 +142,8 @@ pub struct SceneConfig {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub viscosity_ratio: Option<f64>,
     pub phase_field: PhaseMode,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub interior_marker: Option<InteriorMarker>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub wall_velocity: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -427,6 +440,8 @@ pub struct Scene {
     pub viscosity_ratio: f64,
     /// Whether φ is computed.
     pub phase_field: bool,
+    /// What marks fluid B when η ≠ 1.
+    pub interior_marker: InteriorMarker,
     /// Nominal wall speed u_w (shear).
     pub wall_velocity: f64,
     /// Nominal pressure drop Δp over L_x (pipe, periodic); the body force is Δp/L_x.
@@ -684,6 +699,7 @@ impl Scene {
             nu: Some(self.nu),
             viscosity_ratio: Some(self.viscosity_ratio),
             phase_field: if self.phase_field { PhaseMode::On } else { PhaseMode::Off },
+            interior_marker: Some(self.interior_marker),
             equilibration_steps: Some(self.equilibration_steps),
             threads: Some(self.threads),
             memory_limit_mib: c.memory_limit_mib,
@@ -751,16 +767,19 @@ impl Scene {
         let nu_limit = nu_max(kind.walled_axes());
         let nu = check("nu", c.nu.unwrap_or(default_nu(kind)), 0.0, nu_limit, true)?;
         let eta = check_viscosity_ratio(c.viscosity_ratio.unwrap_or(1.0), nu, nu_limit)?;
-        let phase_field = match (c.phase_field, eta == 1.0) {
-            (PhaseMode::Off, false) => {
+        let interior_marker = c.interior_marker.unwrap_or_default();
+        let phi_marks = eta != 1.0 && interior_marker == InteriorMarker::PhaseField;
+        let phase_field = match (c.phase_field, phi_marks) {
+            (PhaseMode::Off, true) => {
                 return Err(Error::invalid(format!(
-                    "`phase_field` = \"off\" with `viscosity_ratio` = {}: φ sets μ when η ≠ 1; use \"auto\" or \"on\"",
+                    "`phase_field` = \"off\" with `viscosity_ratio` = {} and `interior_marker` = \"phase_field\": \
+                     φ sets μ; use `phase_field` \"auto\" or \"on\", or `interior_marker` \"membrane\"",
                     short(eta)
                 )));
             }
-            (PhaseMode::Off, true) => false,
+            (PhaseMode::Off, false) => false,
             (PhaseMode::On, _) => true,
-            (PhaseMode::Auto, eq) => !eq,
+            (PhaseMode::Auto, marks) => marks,
         };
         let shape = c.shape.unwrap_or(if kind == SceneKind::Periodic { ShapeKind::None } else { ShapeKind::Sphere });
         let default_radius = if kind == SceneKind::Pipe { 16.0 } else { 12.0 };
@@ -931,6 +950,7 @@ impl Scene {
             nu,
             viscosity_ratio: eta,
             phase_field,
+            interior_marker,
             wall_velocity,
             pressure_drop,
             re,
@@ -962,7 +982,8 @@ impl Scene {
     /// Bytes a simulation of this scene holds once it has stepped, as allocated by
     /// [`crate::Simulation`]: the flow and its next field (2 × 4 components of the padded
     /// `(nx+2)(ny+2)(nz+2)` nodes in the scene's `precision`); φ, its next field and its 15
-    /// post-collision values (and μ(φ) when η ≠ 1) with the phase field; the sweep's scratch
+    /// post-collision values with the phase field; μ when η ≠ 1, with the membrane marker's
+    /// box around each body; the sweep's scratch
     /// (one slab per thread, each [`crate::fluid::lks::SlabRings::values`]: 5 planes of 6 strain components,
     /// 3 planes of 15 `g_i` and the rows of the shared differences); the wall node
     /// list; and with a body the spread force density (3 f64 per real node), the mesh and
@@ -981,8 +1002,19 @@ impl Scene {
         let (nodes, fluid_nodes) = (g.nodes() as u64, g.fluid_nodes() as u64);
         let mut bytes = 2 * 4 * padded * real;
         if self.phase_field {
-            let viscosity = u64::from(self.viscosity_ratio != 1.0);
-            bytes += (1 + 1 + crate::lattice::Q as u64 + viscosity) * padded * real;
+            bytes += (1 + 1 + crate::lattice::Q as u64) * padded * real;
+        }
+        if self.viscosity_ratio != 1.0 {
+            bytes += padded * real;
+            if self.interior_marker == InteriorMarker::Membrane {
+                for b in &self.bodies {
+                    // The marker's box (fractions and the filter's scratch) around a body up
+                    // to 3R long on each axis, and two crossings per row.
+                    let side = |a: usize| (3.0 * b.radius).ceil().min(g.n[a] as f64) as u64 + 6;
+                    let (sx, sy, sz) = (side(0), side(1), side(2));
+                    bytes += 16 * sx * sy * sz + 2 * 16 * sy * sz;
+                }
+            }
         }
         let slabs = crate::fluid::lks::slab_count(g.np[2], self.threads) as u64;
         let per_slab = crate::fluid::lks::SlabRings::<f64>::values(px as usize, py as usize) as u64;

@@ -10,6 +10,7 @@ pub mod fluid;
 pub mod grid;
 pub mod host;
 pub mod interface;
+pub mod interior;
 pub mod lattice;
 pub mod limits;
 pub mod membrane;

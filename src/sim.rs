@@ -16,7 +16,7 @@
 //! [`FluidState`]); the membrane, the coupling and the observables are f64 either way. A blow-up stops the run with an [`ErrorKind::Unstable`] error, keeps the
 //! last good observables, and every later step returns the same error.
 
-use crate::config::{BodySpec, Scene, SceneConfig, SceneKind, ShapeKind};
+use crate::config::{BodySpec, InteriorMarker, Scene, SceneConfig, SceneKind, ShapeKind};
 use crate::coupling;
 use crate::error::{Error, ErrorKind, Result, short, try_filled, try_with_capacity};
 use crate::fluid::{FluidParams, FluidState, NodeForce, StepReport, Values, with_fluid};
@@ -121,7 +121,8 @@ pub struct Counters {
     pub contact: Duration,
     /// The part of `forces` spent on the membrane forces, Eq. (2.4).
     pub membrane: Duration,
-    /// The part of `forces` that spreads them to the nodes and sums the force density.
+    /// The part of `forces` that spreads them to the nodes and sums the force density (and,
+    /// when the membranes mark fluid B, marks it).
     pub spreading: Duration,
 }
 
@@ -230,6 +231,8 @@ pub struct Simulation {
     contact: Option<crate::contact::ContactCells>,
     /// The deepest crossing of two membranes found by the last force evaluation.
     crossing: Option<crate::contact::Crossing>,
+    /// Each body's fluid-B marker, when the membranes mark it (η ≠ 1).
+    interiors: Vec<crate::interior::Interior>,
     inputs: Inputs,
     /// Body 0's observables and the fluid's.
     obs: Observables,
@@ -314,6 +317,7 @@ impl Simulation {
         let params = FluidParams {
             viscosity_ratio: scene.viscosity_ratio,
             phase_field: scene.phase_field,
+            viscosity_from_phi: scene.interior_marker == InteriorMarker::PhaseField,
             ..FluidParams::with_viscosity(scene.nu)
         };
         let mut fluid = FluidState::new(scene.precision, scene.grid.clone(), params, phi0, scene.threads)?;
@@ -321,6 +325,11 @@ impl Simulation {
         if u0 != [0.0; 3] {
             fluid.set_velocity(|_| u0);
         }
+        let marks = scene.viscosity_ratio != 1.0 && scene.interior_marker == InteriorMarker::Membrane;
+        let interiors = match marks {
+            true => vec![Default::default(); bodies.len()],
+            false => Vec::new(),
+        };
         let mut sim = Simulation {
             scene,
             fluid,
@@ -329,6 +338,7 @@ impl Simulation {
             force_density,
             contact,
             crossing: None,
+            interiors,
             inputs: Inputs { wall_velocity: 0.0, pressure_drop: 0.0 },
             obs: Observables::default(),
             fault: None,
@@ -656,7 +666,22 @@ impl Simulation {
         let grid = fluid.grid();
         workers.install(|| each_body_with_shares(bodies, node_forces, &|b, shares| b.spread(grid, shares)));
         self.assign_density();
+        self.paint_interiors();
         [t1 - t0, t2 - t1, t2.elapsed()]
+    }
+
+    /// Fluid B's viscosity where the membranes enclose it, for the next fluid step, when
+    /// the membranes mark it (one body per worker; the marks do not depend on the count).
+    fn paint_interiors(&mut self) {
+        let Simulation { bodies, fluid, interiors, workers, .. } = self;
+        if interiors.is_empty() {
+            return;
+        }
+        let grid = fluid.grid();
+        workers.install(|| {
+            interiors.par_iter_mut().zip(bodies.par_iter()).for_each(|(m, b)| m.mark(grid, &b.membrane.mesh))
+        });
+        fluid.paint_interior(interiors.iter().map(|m| &m.block));
     }
 
     /// The force density F(x) from the node shares, and each body's F at its vertices.
@@ -839,6 +864,21 @@ impl Simulation {
         Ok(Some(out))
     }
 
+    /// The viscosity μ at every real node, C order `(x, y, z)`: μ_A outside the bodies and
+    /// μ_B = η μ_A in fluid B, blended across the interface (see [`crate::fluid::series_viscosity`]).
+    pub fn viscosity_field(&self) -> Result<Vec<f64>> {
+        let [nx, ny, nz] = self.fluid.grid().n;
+        let mut out = try_with_capacity(nx * ny * nz, "a copy of μ")?;
+        for x in 0..nx {
+            for y in 0..ny {
+                for z in 0..nz {
+                    out.push(self.fluid.viscosity([x, y, z]));
+                }
+            }
+        }
+        Ok(out)
+    }
+
     /// The plane `y = j` (real node index): velocity, C order `(x, z, component)`, and φ
     /// `(x, z)` when computed.
     pub fn slice_y(&self, j: usize) -> Result<(Vec<f64>, Option<Vec<f64>>)> {
@@ -954,6 +994,7 @@ impl Simulation {
         self.node_forces.extend(s.node_forces.into_iter().map(|(node, force)| NodeForce { node, force }));
         self.crossing = None; // a saved state passed the watchdog
         self.assign_density();
+        self.paint_interiors();
         self.inputs = s.inputs;
         self.apply_inputs();
         self.obs = s.obs;

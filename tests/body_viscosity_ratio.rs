@@ -1,14 +1,14 @@
-//! A neo-Hookean capsule in shear with a viscous interior (η = μ_B/μ_A = 5, the phase field on)
-//! against the same capsule at η = 1.
+//! A neo-Hookean capsule in shear with a viscous interior (η = μ_B/μ_A = 5) against the same
+//! capsule at η = 1, with fluid B marked by the membrane (`interior_marker` "membrane", the
+//! default) and by the paper's order parameter φ ("phase_field").
 //!
 //! The interior's viscosity slows the approach to the steady shape, so D at an early time is
-//! lower at η = 5; that check fails if η does not reach the capsule's interior. Barthès-Biesel &
-//! Rallison (J. Fluid Mech. 113, 1981, 251–267) find the steady small-Ca D = (25/12) Ca_Gs
-//! independent of the viscosity ratio, but at R = 6 the phase field does not hold the interior
-//! that long: the drop of φ dissolves into the outer fluid after about 7000 lattice steps
-//! (t* ≈ 1.5–2 here), so the steady state is that of η = 1 (`docs/results.md` section 12e). The
-//! ignored test states the requirement that fails. The membrane's tank-treading rate at η = 1 is
-//! compared with a sphere's Γ/2 (Jeffery 1922), its Ca → 0 limit.
+//! lower at η = 5; that check fails if η does not reach the capsule's interior. The membrane
+//! marker must hold μ_B = η ν at the capsule's centre through the steady state. The phase
+//! field does not at R = 6: its drop of φ dissolves into the outer fluid after about 7000
+//! lattice steps (t* ≈ 1.5–2 here, `docs/results.md` section 12e); the ignored test states
+//! that requirement, which fails. The membrane's tank-treading rate at η = 1 is compared with
+//! a sphere's Γ/2 (Jeffery 1922), its Ca → 0 limit.
 //!
 //! Scene: R = 6 (octahedral level 3), Re = 0.1, ν = 0.08 (μ_B = 0.4 at η = 5, the largest the
 //! fluid takes), 48 × 24 × 48, Ca_Gs = 0.0375, volume correction on.
@@ -32,11 +32,13 @@ const EARLY_MAX: f64 = 0.85;
 /// The midpoint (φ_max + φ_min)/2 of the paper's order parameter (4.937, 2.251): the interface.
 const PHI_MID: f64 = 3.594;
 
-/// What one run gives: D at `T_EARLY`, φ at the capsule's centre at the end, and the means of D
-/// and of ω/Γ over [T_FROM, T_TO] (NaN when the run ends before).
+/// What one run gives: D at `T_EARLY`, φ and μ at the capsule's centre at the end, and the
+/// means of D and of ω/Γ over [T_FROM, T_TO] (NaN when the run ends before).
 struct Run {
     d_early: f64,
     phi_centre: f64,
+    mu_centre: f64,
+    d_mean: f64,
     omega: f64,
 }
 
@@ -58,17 +60,22 @@ fn rotation_rate(a: &[[f64; 2]], b: &[[f64; 2]]) -> f64 {
     turns.iter().sum::<f64>() / (turns.len() as f64 * DT)
 }
 
-/// φ at the node nearest the vertices' mean.
-fn phi_centre(s: &Simulation) -> f64 {
+/// The node nearest the vertices' mean.
+fn centre(s: &Simulation) -> [usize; 3] {
     let v = s.vertices();
     let c = v.iter().fold(Vector3::zeros(), |a, p| a + p) / v.len() as f64;
-    s.fluid().phi([c.x.round() as usize, c.y.round() as usize, c.z.round() as usize]).unwrap_or(f64::NAN)
+    [c.x.round() as usize, c.y.round() as usize, c.z.round() as usize]
 }
 
-fn run(eta: f64, t_end: f64) -> Run {
-    let json = format!("{{{BASE},\"viscosity_ratio\":{eta}}}");
+fn mean(x: &[f64]) -> f64 {
+    x.iter().sum::<f64>() / x.len() as f64
+}
+
+/// A run at `eta` with fluid B marked by `marker` to `t_end`.
+fn run(eta: f64, marker: &str, t_end: f64) -> Run {
+    let json = format!("{{{BASE},\"viscosity_ratio\":{eta},\"interior_marker\":\"{marker}\"}}");
     let mut s = Simulation::from_json(Some(&json)).unwrap_or_else(|e| panic!("{json}: {e}"));
-    let (mut d_early, mut w) = (f64::NAN, Vec::new());
+    let (mut d_early, mut w, mut d) = (f64::NAN, Vec::new(), Vec::new());
     let mut prev = shear_plane(s.vertices());
     while s.observables().time < t_end - 1e-9 {
         s.advance(DT).unwrap();
@@ -78,32 +85,50 @@ fn run(eta: f64, t_end: f64) -> Run {
         }
         if t >= T_FROM - 1e-9 {
             w.push(rotation_rate(&prev, &now));
+            d.push(s.observables().d_xz);
         }
         prev = now;
     }
-    let r = Run { d_early, phi_centre: phi_centre(&s), omega: w.iter().sum::<f64>() / w.len() as f64 };
+    let at = centre(&s);
+    let (phi_centre, mu_centre) = (s.fluid().phi(at).unwrap_or(f64::NAN), s.fluid().viscosity(at));
+    let r = Run { d_early, phi_centre, mu_centre, d_mean: mean(&d), omega: mean(&w) };
     println!(
-        "eta {eta} to t* = {t_end}: D(t* = {T_EARLY}) {:.5}, phi at the centre {:.4}, omega/Gamma {:.4}",
-        r.d_early, r.phi_centre, r.omega
+        "eta {eta}, {marker} marker, to t* = {t_end}: D(t* = {T_EARLY}) {:.5}, phi and mu at the centre {:.4} {:.4}, D {:.5} and omega/Gamma {:.4} over t* = {T_FROM}-{T_TO}",
+        r.d_early, r.phi_centre, r.mu_centre, r.d_mean, r.omega
     );
     r
 }
 
+/// The membrane holds fluid B inside through the steady state, and η slows the start.
 #[test]
-fn viscous_interior_slows_the_start() {
-    let one = run(1.0, T_TO);
-    let five = run(5.0, T_HELD);
+fn the_membrane_keeps_a_viscous_interior() {
+    let one = run(1.0, "membrane", T_TO);
+    let five = run(5.0, "membrane", T_TO);
+    // Fluid B's viscosity, exactly, at the centre at t* = 3 (the phase field has lost it by then).
+    assert_eq!(five.mu_centre, 5.0 * 0.08, "mu at the capsule centre at t* = {T_TO}");
+    assert_eq!(one.mu_centre, 0.08);
+    // Without η inside, the two runs are the same scene and this ratio is 1 (measured 0.648).
+    let early = five.d_early / one.d_early;
+    println!("D(eta 5)/D(eta 1) at t* = {T_EARLY}: {early:.4}; steady {:.4}", five.d_mean / one.d_mean);
+    assert!(early < EARLY_MAX, "D(eta 5)/D(eta 1) at t* = {T_EARLY} is {early:.4}, not below {EARLY_MAX}");
+    common::expect("viscosity_ratio.omega_eta1", one.omega);
+    common::expect("viscosity_ratio.omega_eta5", five.omega);
+}
+
+/// The phase field's φ marks fluid B too, while its drop holds (to t* = 1.25 here).
+#[test]
+fn the_phase_field_marks_a_viscous_interior_while_its_drop_holds() {
+    let one = run(1.0, "phase_field", T_EARLY);
+    let five = run(5.0, "phase_field", T_HELD);
     assert!(
         five.phi_centre > PHI_MID,
         "phi at the capsule centre {} at t* = {T_HELD}: the interior is gone",
         five.phi_centre
     );
-    // Without η inside, the two runs are the same scene and this ratio is 1; the full-size
-    // runs measured 0.669 (docs/results.md section 12e).
+    // The full-size runs measured 0.669 (docs/results.md section 12e).
     let early = five.d_early / one.d_early;
     println!("D(eta 5)/D(eta 1) at t* = {T_EARLY}: {early:.4}");
     assert!(early < EARLY_MAX, "D(eta 5)/D(eta 1) at t* = {T_EARLY} is {early:.4}, not below {EARLY_MAX}");
-    common::expect("viscosity_ratio.omega_eta1", one.omega);
 }
 
 /// The requirement the phase field misses at R = 6: the capsule keeps its inner fluid through
@@ -111,7 +136,7 @@ fn viscous_interior_slows_the_start() {
 #[test]
 #[ignore]
 fn phase_field_keeps_the_interior_through_the_steady_state() {
-    let five = run(5.0, T_TO);
+    let five = run(5.0, "phase_field", T_TO);
     assert!(
         five.phi_centre > PHI_MID,
         "phi at the capsule centre {} at t* = {T_TO}: the interior is gone",

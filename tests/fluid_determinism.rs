@@ -22,6 +22,7 @@ fn sheared_drop<R: Real>(threads: usize) -> Fields {
             nu: 0.1,
             viscosity_ratio: 2.0,
             phase_field: true,
+            viscosity_from_phi: true,
             eos,
             body_force: [1e-6, 0.0, 0.0],
             wall_velocity,

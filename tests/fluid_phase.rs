@@ -10,7 +10,15 @@ use capsule_lbm::fluid::{Fluid, FluidParams, NodeForce};
 use capsule_lbm::grid::{Boundary::*, Grid};
 
 fn params(nu: f64, phase_field: bool, eos: Eos) -> FluidParams {
-    FluidParams { nu, viscosity_ratio: 1.0, phase_field, eos, body_force: [0.0; 3], wall_velocity: [[[0.0; 3]; 2]; 3] }
+    FluidParams {
+        nu,
+        viscosity_ratio: 1.0,
+        phase_field,
+        viscosity_from_phi: phase_field,
+        eos,
+        body_force: [0.0; 3],
+        wall_velocity: [[[0.0; 3]; 2]; 3],
+    }
 }
 
 fn run(f: &mut Fluid<f64>, steps: usize) {

@@ -46,7 +46,10 @@ const CASES: &[(&str, &[&str])] = &[
     (r#"{"radius":1e300}"#, &["parameter `radius` = 1e300 is out of range: allowed [1, 10000]"]),
     (r#"{"radius":-1e-300}"#, &["parameter `radius` = -1e-300"]),
     (r#"{"viscosity_ratio":1e300}"#, &["parameter `viscosity_ratio` = 1e300"]),
-    (r#"{"viscosity_ratio":1e-300,"phase_field":"off"}"#, &["`phase_field`", "`viscosity_ratio` = 1e-300"]),
+    (
+        r#"{"viscosity_ratio":1e-300,"phase_field":"off","interior_marker":"phase_field"}"#,
+        &["`phase_field`", "`viscosity_ratio` = 1e-300", "`interior_marker`"],
+    ),
     // μ_B = ην = 5e-325 inside the default body (R = 6): far below what the scheme resolves.
     (
         r#"{"viscosity_ratio":5}"#,

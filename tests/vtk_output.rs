@@ -9,9 +9,10 @@ use nalgebra::Vector3;
 use std::path::{Path, PathBuf};
 use vtkio::model::{Attribute, DataSet, Extent, IOBuffer, Piece, VertexNumbers, Vtk};
 
-/// A small shear scene with the phase field on (viscosity ratio 2), so φ is written too.
+/// A small shear scene with the phase field on (viscosity ratio 2, φ marking fluid B), so φ is
+/// written too.
 const SCENE: &str = r#"{"scene":"shear","shape":"sphere","radius":3,"domain":[12,8,12],"G":0.2,"Re":0.05,
-    "nu":0.1,"mesh_level":1,"viscosity_ratio":2.0,"equilibration_steps":0,"threads":1}"#;
+    "nu":0.1,"mesh_level":1,"viscosity_ratio":2.0,"interior_marker":"phase_field","equilibration_steps":0,"threads":1}"#;
 
 fn temp_dir(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("capsule-vtk-{name}-{}", std::process::id()));

@@ -48,6 +48,8 @@ pub enum Id {
     Bodies,
     /// The Integer output `body_count`, first of the per-body variables (see [`VARS`]).
     BodyCount,
+    /// Parameters added after the per-body variables ([`LATE_PARAMETERS`]).
+    InteriorMarker,
 }
 
 /// FMI 2.0 causality.
@@ -354,14 +356,20 @@ const ADDED_PARAMETERS: &[Var] = &[
     ),
 ];
 
+/// Parameters added after the per-body variables, at the end so that every earlier value
+/// reference stays.
+const LATE_PARAMETERS: &[Var] =
+    &[param(Id::InteriorMarker, "interior_marker", Start::String(""), None, Zero, Some("interior_marker"), "")];
+
 /// The FMU outputs (in the core's table order) that come before [`ADDED_PARAMETERS`]; later
 /// outputs follow them.
 const OUTPUTS_BEFORE_ADDED: usize = 9;
 
 /// Every variable: the parameters and inputs of FMU 0.1.0, the first
 /// [`OUTPUTS_BEFORE_ADDED`] outputs of the core's table that the FMU has (`Output::fmu`),
-/// the [`ADDED_PARAMETERS`], the other outputs in table order, then the per-body variables
-/// ([`push_bodies`]).
+/// the [`ADDED_PARAMETERS`], the other outputs in table order, the per-body variables
+/// ([`push_bodies`]), then the [`LATE_PARAMETERS`]. (An entry appended to the per-body table
+/// moves the late parameters' value references; hosts read them from the model description.)
 pub static VARS: LazyLock<Vec<Var>> = LazyLock::new(|| {
     let mut vars = PARAMETERS_AND_INPUTS.to_vec();
     for (n, (i, o)) in OUTPUTS.iter().enumerate().filter(|(_, o)| o.fmu).enumerate() {
@@ -387,6 +395,9 @@ pub static VARS: LazyLock<Vec<Var>> = LazyLock::new(|| {
         push_added(&mut vars);
     }
     push_bodies(&mut vars);
+    for p in LATE_PARAMETERS {
+        vars.push(Var { vr: vars.len() as u32, ..*p });
+    }
     vars
 });
 
@@ -494,8 +505,11 @@ mod tests {
     fn later_parameters_follow_the_outputs() {
         assert_eq!(by_name("threads").map(|v| (v.vr, v.causality)), Some((27, Parameter)));
         assert_eq!(VARS.iter().position(|v| v.causality == Output), Some(18));
-        let last_parameter = VARS.iter().rposition(|v| v.causality != Output);
-        assert_eq!(last_parameter, Some(34), "bodies_json, the last parameter");
+        let before_bodies = VARS.iter().take(35).rposition(|v| v.causality != Output);
+        assert_eq!(before_bodies, Some(34), "bodies_json, the last parameter before the per-body outputs");
+        let late = VARS.len() - LATE_PARAMETERS.len();
+        assert!(VARS[late..].iter().all(|v| v.causality == Parameter));
+        assert_eq!(VARS[late].name, "interior_marker");
         assert!(VARS[18..27].iter().all(|v| v.causality == Output && v.body.is_none()));
     }
 
@@ -528,7 +542,7 @@ mod tests {
         let first = count.vr as usize + 1;
         assert_eq!((count.vr, count.ty(), count.causality), (35, Type::Integer, Output));
         let slots = FMU_BODY_SLOTS - 1;
-        assert_eq!(VARS.len(), first + slots * BODY_OUTPUTS.len());
+        assert_eq!(VARS.len(), first + slots * BODY_OUTPUTS.len() + LATE_PARAMETERS.len());
         for (k, bo) in BODY_OUTPUTS.iter().enumerate() {
             for body in 1..FMU_BODY_SLOTS {
                 let v = by_name(&format!("{}_{body}", bo.name)).expect("indexed output");
@@ -571,6 +585,7 @@ mod tests {
                 "membrane_law" => r#"{"membrane_law":"skalak"}"#.to_string(),
                 "mesh" => r#"{"mesh":"icosahedral"}"#.to_string(),
                 "ib_kernel" => r#"{"ib_kernel":"peskin4"}"#.to_string(),
+                "interior_marker" => r#"{"interior_marker":"phase_field"}"#.to_string(),
                 "bodies" => r#"{"bodies":[{"center":[8,8,8]}]}"#.to_string(),
                 k => format!(r#"{{"{k}":0.5}}"#),
             };

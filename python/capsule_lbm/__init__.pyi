@@ -128,6 +128,8 @@ class Simulation:
         """Pressure at every real node, shape (nx, ny, nz), float64, lattice units, a copy."""
     def phi(self) -> Optional[npt.NDArray[np.float64]]:
         """φ at every real node, shape (nx, ny, nz), float64 copy, or None."""
+    def viscosity(self) -> npt.NDArray[np.float64]:
+        """Viscosity mu at every real node, shape (nx, ny, nz), float64 copy (eta nu in fluid B)."""
     def slice_y(
         self, j: int
     ) -> Tuple[npt.NDArray[np.float64], Optional[npt.NDArray[np.float64]]]:

@@ -575,6 +575,16 @@ impl PySimulation {
         data.map(|d| array_f64(py, d, &[x, y, z])).transpose()
     }
 
+    /// viscosity() -> numpy.ndarray
+    ///
+    /// The viscosity μ at every real node, shape (nx, ny, nz), float64, a copy: nu outside the
+    /// bodies, viscosity_ratio · nu in their fluid B (marked by `interior_marker`), blended
+    /// across the membrane.
+    fn viscosity<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let (data, [x, y, z]) = self.detached(py, |s| Ok((s.viscosity_field()?, s.field_shape())))?;
+        array_f64(py, data, &[x, y, z])
+    }
+
     /// slice_y(j: int) -> tuple[numpy.ndarray, numpy.ndarray | None]
     ///
     /// The plane y = j (real node index, 0 ≤ j < ny): velocity of shape (nx, nz, 3) and φ of

@@ -38,8 +38,12 @@ pub struct FluidParams {
     pub nu: f64,
     /// Viscosity ratio η = μ_B/μ_A.
     pub viscosity_ratio: f64,
-    /// Whether φ is computed (needed when η ≠ 1 or when φ is an output).
+    /// Whether φ is computed (as the inner fluid's marker, or as an output).
     pub phase_field: bool,
+    /// Whether μ follows φ when η ≠ 1 (φ marks fluid B). Otherwise, when η ≠ 1, the host
+    /// marks fluid B with [`Fluid::paint_interior`] (from a membrane, for instance).
+    #[serde(default)]
+    pub viscosity_from_phi: bool,
     /// Equation of state and κ_f of the order parameter.
     pub eos: Eos,
     /// Uniform body force density (e.g. the pressure drop Δp/L_x along x).
@@ -55,6 +59,7 @@ impl FluidParams {
             nu,
             viscosity_ratio: 1.0,
             phase_field: false,
+            viscosity_from_phi: false,
             eos: Eos::default(),
             body_force: [0.0; 3],
             wall_velocity: [[[0.0; 3]; 2]; 3],
@@ -93,8 +98,27 @@ pub struct PhaseFields<R> {
     next: Option<Field<R>>,
     #[serde(skip)]
     moments: Option<Field<R>>,
-    #[serde(skip)]
-    viscosity: Option<Field<R>>,
+}
+
+/// A box of nodes and the fraction `s ∈ [0, 1]` of each that holds fluid B, for
+/// [`Fluid::paint_interior`].
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct InteriorBlock {
+    /// Unwrapped real node coordinates of the box's first node (a periodic axis wraps them).
+    pub origin: [i64; 3],
+    /// Nodes per axis.
+    pub size: [usize; 3],
+    /// `s` at each node of the box, `x` fastest.
+    pub fraction: Vec<f64>,
+}
+
+/// The viscosity of a node holding the fraction `s` of fluid B between fluids A and B:
+/// `1/μ = 1/μ_A + s (1/μ_B − 1/μ_A)`. Blending 1/μ (resistances in series) rather than μ
+/// keeps a layered shear flow's effective interface at `s = ½`; with μ linear in `s` the
+/// two-layer Couette profile was off by 4.6 % of u_w at η = 4 (`tests/fluid_phase.rs`).
+#[inline]
+pub fn series_viscosity(s: f64, mu_a: f64, mu_b: f64) -> f64 {
+    1.0 / (1.0 / mu_a + s * (1.0 / mu_b - 1.0 / mu_a))
 }
 
 /// The fluid state and the scratch its step needs.
@@ -108,6 +132,10 @@ pub struct Fluid<R: Real> {
     pub flow: Field<R>,
     /// φ, when computed.
     pub phase: Option<PhaseFields<R>>,
+    /// μ at every node, when η ≠ 1 (from φ, or painted by the host).
+    viscosity: Option<Field<R>>,
+    /// The boxes the last [`Fluid::paint_interior`] wrote.
+    painted: Vec<([i64; 3], [usize; 3])>,
     next: Field<R>,
     rings: Vec<SlabRings<R>>,
     walls: ByPlane<[usize; 3]>,
@@ -137,6 +165,14 @@ impl<R: Real> Fluid<R> {
         walls.regroup(grid.np[2], &wall_nodes, |n| n[2]);
         let mut rings = Vec::new();
         lks::reserve_rings(&grid, &mut rings, lks::slab_count(grid.np[2], threads))?;
+        let viscosity = match params.viscosity_ratio != 1.0 {
+            true => {
+                let mut mu = Field::try_zeros(&grid, 1, "the viscosity field μ")?;
+                mu.data.fill(R::lit(params.nu));
+                Some(mu)
+            }
+            false => None,
+        };
         Ok(Fluid {
             flow: Field::try_zeros(&grid, flow::N, "the flow field")?,
             next: Field::try_zeros(&grid, flow::N, "the next flow field")?,
@@ -146,12 +182,14 @@ impl<R: Real> Fluid<R> {
             plane_sum: try_filled(grid.np[2], 0.0, "the plane sums")?,
             walls,
             phase,
+            viscosity,
+            painted: Vec::new(),
             grid,
             params,
         })
     }
 
-    /// φ from `phi0` with its next field, its moments and (when η ≠ 1) μ(φ).
+    /// φ from `phi0` with its next field and its moments.
     fn phase_fields(grid: &Grid, params: &FluidParams, phi0: impl Fn([f64; 3]) -> f64) -> Result<PhaseFields<R>> {
         let mut phi = Field::try_zeros(grid, 1, "the order parameter φ")?;
         for z in 0..grid.n[2] {
@@ -162,22 +200,46 @@ impl<R: Real> Fluid<R> {
             }
         }
         let range = params.eos.coexistence().unwrap_or((0.0, 1.0));
-        let viscosity = match params.viscosity_ratio != 1.0 {
-            true => Some(Field::try_zeros(grid, 1, "the viscosity field μ(φ)")?),
-            false => None,
-        };
         Ok(PhaseFields {
             phi,
             range,
             next: Some(Field::try_zeros(grid, 1, "the next φ")?),
             moments: Some(Field::try_zeros(grid, Q, "the φ post-collision values")?),
-            viscosity,
         })
     }
 
-    /// Whether μ varies in space (η ≠ 1 with φ on).
-    fn variable_viscosity(&self) -> bool {
-        self.phase.is_some() && self.params.viscosity_ratio != 1.0
+    /// Whether μ follows φ (η ≠ 1, φ on and chosen as the marker).
+    fn viscosity_from_phi(&self) -> bool {
+        self.phase.is_some() && self.params.viscosity_from_phi && self.viscosity.is_some()
+    }
+
+    /// Marks fluid B: μ = [`series_viscosity`] of each node's fraction in `blocks` (the
+    /// largest where blocks overlap), μ_A elsewhere; the boxes of the previous call return to
+    /// μ_A first. A box's nodes wrap on periodic axes and stop at the walls. Does nothing
+    /// when η = 1 or when μ follows φ.
+    pub fn paint_interior<'a>(&mut self, blocks: impl IntoIterator<Item = &'a InteriorBlock>) {
+        if self.viscosity_from_phi() {
+            return;
+        }
+        let Fluid { grid, params, viscosity, painted, .. } = self;
+        let Some(mu) = viscosity.as_mut() else { return };
+        let (mu_a, mu_b) = (params.nu, params.nu * params.viscosity_ratio);
+        let (inv_a, inv_b) = (1.0 / mu_a, 1.0 / mu_b);
+        for &(origin, size) in painted.iter() {
+            for_box_nodes(grid, origin, size, |_, at| mu.data[at] = R::lit(mu_a));
+        }
+        painted.clear();
+        for b in blocks {
+            for_box_nodes(grid, b.origin, b.size, |i, at| {
+                let s = b.fraction[i];
+                if s > 0.0 {
+                    let old = (1.0 / mu.data[at].wide() - inv_a) / (inv_b - inv_a);
+                    mu.data[at] = R::lit(series_viscosity(s.max(old).min(1.0), mu_a, mu_b));
+                }
+            });
+            painted.push((b.origin, b.size));
+        }
+        mu.fill_halo(grid);
     }
 
     /// Advances one lattice step with the given node forces (Eq. 2.19's last term).
@@ -189,17 +251,16 @@ impl<R: Real> Fluid<R> {
         self.report(phi_total)
     }
 
-    /// φ(t) → φ(t+1) with u(t); also refreshes μ(φ(t)) for the flow passes.
+    /// φ(t) → φ(t+1) with u(t); also refreshes μ(φ(t)) for the flow passes when μ follows φ.
     fn step_phase(&mut self) -> Option<f64> {
-        let variable = self.variable_viscosity();
+        let from_phi = self.viscosity_from_phi();
         let grid = &self.grid;
         let params = &self.params;
         let ph = self.phase.as_mut()?;
         let next = ph.next.get_or_insert_with(|| Field::zeros(grid, 1));
         let pm = ph.moments.get_or_insert_with(|| Field::zeros(grid, Q));
         ph.phi.fill_halo(grid);
-        if variable {
-            let visc = ph.viscosity.get_or_insert_with(|| Field::zeros(grid, 1));
+        if let Some(visc) = self.viscosity.as_mut().filter(|_| from_phi) {
             let mu_b = params.nu * params.viscosity_ratio;
             phase::viscosity_from_phase(grid, &ph.phi, params.nu, mu_b, ph.range, visc);
             visc.fill_halo(grid);
@@ -218,8 +279,7 @@ impl<R: Real> Fluid<R> {
     /// The flow: strain rate, moments with the viscous term, the body force and the node
     /// forces, streamed into the next flow field; then the wall nodes of the new field.
     fn flow_pass(&mut self, node_forces: &[NodeForce]) {
-        let variable = self.variable_viscosity();
-        let Fluid { grid, params, flow, phase, next, rings, walls, forces, plane_max, .. } = self;
+        let Fluid { grid, params, flow, viscosity, next, rings, walls, forces, plane_max, .. } = self;
         forces.regroup(grid.np[2], node_forces, |f| f.node[2] + 1);
         let body_force = params.body_force.map(R::lit);
         macro_rules! run {
@@ -228,7 +288,7 @@ impl<R: Real> Fluid<R> {
                 lks::step_flow(&inputs, rings, next, plane_max)
             }};
         }
-        match phase.as_ref().and_then(|p| p.viscosity.as_ref()).filter(|_| variable) {
+        match viscosity.as_ref() {
             Some(v) => run!(&PerNode(v)),
             None => run!(&Uniform(R::lit(params.nu))),
         }
@@ -304,5 +364,40 @@ impl<R: Real> Fluid<R> {
     /// Whether axis `a` is walled.
     pub fn walled(&self, a: usize) -> bool {
         self.grid.boundary[a] == Boundary::Wall
+    }
+
+    /// μ at real node `(x, y, z)`.
+    pub fn viscosity(&self, node: [usize; 3]) -> f64 {
+        match &self.viscosity {
+            Some(mu) => mu.get(node[0] + 1, node[1] + 1, node[2] + 1, 0).wide(),
+            None => self.params.nu,
+        }
+    }
+}
+
+/// Calls `f(i, at)` for the `i`-th node (`x` fastest) of the box at unwrapped real node
+/// `origin` with `size` nodes per axis, with `at` its flat index in a one-component
+/// [`Field`]; nodes beyond a wall are skipped, a periodic axis wraps.
+fn for_box_nodes(grid: &Grid, origin: [i64; 3], size: [usize; 3], mut f: impl FnMut(usize, usize)) {
+    let real = |a: usize, v: i64| -> Option<usize> {
+        let n = grid.n[a] as i64;
+        match grid.boundary[a] {
+            Boundary::Periodic => Some(v.rem_euclid(n) as usize + 1),
+            Boundary::Wall => (0..n).contains(&v).then_some(v as usize + 1),
+        }
+    };
+    let (nxp, plane) = (grid.np[0], grid.plane());
+    let mut i = 0;
+    for k in 0..size[2] as i64 {
+        let z = real(2, origin[2] + k);
+        for j in 0..size[1] as i64 {
+            let y = real(1, origin[1] + j);
+            for l in 0..size[0] as i64 {
+                if let (Some(z), Some(y), Some(x)) = (z, y, real(0, origin[0] + l)) {
+                    f(i, z * plane + y * nxp + x);
+                }
+                i += 1;
+            }
+        }
     }
 }

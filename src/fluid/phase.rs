@@ -265,11 +265,8 @@ fn phase_gather_plane<R: Real>(grid: &Grid, m: &Field<R>, phi: &Field<R>, z: usi
     *total = acc_plane;
 }
 
-/// The viscosity field μ(φ), interpolated between μ_A (φ_min) and μ_B (φ_max) as
-/// `1/μ = 1/μ_A + s (1/μ_B − 1/μ_A)`, `s = (φ − φ_min)/(φ_max − φ_min)` clamped to `[0, 1]`,
-/// at every real node. Blending 1/μ (resistances in series) rather than μ keeps a layered
-/// shear flow's effective interface at the φ midpoint; with μ linear in φ the two-layer
-/// Couette profile was off by 4.6 % of u_w at η = 4 (`tests/fluid_phase.rs`).
+/// The viscosity field μ(φ) at every real node: [`super::series_viscosity`] of the
+/// fraction `s = (φ − φ_min)/(φ_max − φ_min)` clamped to `[0, 1]`.
 pub fn viscosity_from_phase<R: Real>(
     grid: &Grid,
     phi: &Field<R>,
@@ -283,7 +280,7 @@ pub fn viscosity_from_phase<R: Real>(
         for y in grid.real_range(1) {
             for x in grid.real_range(0) {
                 let s = ((phi.get(x, y, z, 0).wide() - lo) / (hi - lo)).clamp(0.0, 1.0);
-                chunk[grid.in_plane(x, y)] = R::lit(1.0 / (1.0 / mu_a + s * (1.0 / mu_b - 1.0 / mu_a)));
+                chunk[grid.in_plane(x, y)] = R::lit(super::series_viscosity(s, mu_a, mu_b));
             }
         }
     });

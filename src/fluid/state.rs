@@ -5,7 +5,7 @@
 //! kernel loop, and everything it returns is `f64`. The crate-internal `with_fluid!` gives
 //! generic code the inner `Fluid<R>` directly (the coupling's interpolation, for instance).
 
-use super::{Fluid, FluidParams, NodeForce, StepReport};
+use super::{Fluid, FluidParams, InteriorBlock, NodeForce, StepReport};
 use crate::error::{Result, try_copy};
 use crate::grid::Grid;
 use crate::real::Precision;
@@ -159,6 +159,16 @@ impl FluidState {
     /// φ at real node `(x, y, z)`, when computed.
     pub fn phi(&self, node: [usize; 3]) -> Option<f64> {
         with_fluid!(self, f => f.phi(node))
+    }
+
+    /// μ at real node `(x, y, z)`.
+    pub fn viscosity(&self, node: [usize; 3]) -> f64 {
+        with_fluid!(self, f => f.viscosity(node))
+    }
+
+    /// Marks fluid B from `blocks` ([`Fluid::paint_interior`]).
+    pub fn paint_interior<'a>(&mut self, blocks: impl IntoIterator<Item = &'a InteriorBlock>) {
+        with_fluid!(self, f => f.paint_interior(blocks))
     }
 
     /// Whether φ is computed.

@@ -175,12 +175,12 @@ def trajectory(inst, n, h):
 def test_fmpy_validate_passes(fmu_path, md, unzipdir):
     assert validate_fmu(str(fmu_path)) == []
     names = {v.name: v for v in md.modelVariables}
-    params = "scene shape radius G Re viscosity_ratio C_a C_A C_V mesh_level Lx Ly Lz offset_z nu trace_path threads membrane_law Ca skalak_C mesh bending ib_kernel bodies_json".split()
+    params = "scene shape radius G Re viscosity_ratio C_a C_A C_V mesh_level Lx Ly Lz offset_z nu trace_path threads membrane_law Ca skalak_C mesh bending ib_kernel bodies_json interior_marker".split()
     assert [n for n in names if names[n].causality == "parameter"] == params
     assert [n for n in names if names[n].causality == "input"] == ["wall_velocity", "pressure_drop"]
     assert [n for n in names if names[n].causality == "output"] == OUTPUTS + ["body_count"] + INDEXED
     assert names["wall_velocity"].start == "1" and names["pressure_drop"].start == "1"
-    for n in ["scene", "shape", "trace_path", "membrane_law", "mesh", "ib_kernel"]:
+    for n in ["scene", "shape", "trace_path", "membrane_law", "mesh", "ib_kernel", "interior_marker"]:
         assert names[n].type == "String"
     for n in ["mesh_level", "Lx", "Ly", "Lz", "threads"]:
         assert names[n].type == "Integer"

@@ -440,7 +440,7 @@ def test_field_arrays_shapes_copies_and_walls():
 
     with_phi = Simulation({"scene": "shear", "shape": "sphere", "radius": 3, "domain": [12, 8, 12],
                            "G": 0.2, "Re": 0.05, "nu": 0.1, "mesh_level": 1, "viscosity_ratio": 2.0,
-                           "equilibration_steps": 0})
+                           "phase_field": "on", "equilibration_steps": 0})
     phi = with_phi.phi()
     assert phi.shape == with_phi.field_shape and phi.dtype == np.float64
     assert phi[6, 4, 6] > phi[0, 0, 1]  # inside the body versus the outer fluid

@@ -38,9 +38,10 @@ def lattice(array, shape):
     return np.ascontiguousarray(np.swapaxes(a, 0, 2))
 
 
-# Phase field on (viscosity ratio 2), so φ is written as well.
+# Phase field on (viscosity ratio 2, φ marking fluid B), so φ is written as well.
 SCENE = {"scene": "shear", "shape": "sphere", "radius": 3, "domain": [12, 8, 12], "G": 0.2, "Re": 0.05,
-         "nu": 0.1, "mesh_level": 1, "viscosity_ratio": 2.0, "equilibration_steps": 0, "threads": 1}
+         "nu": 0.1, "mesh_level": 1, "viscosity_ratio": 2.0, "interior_marker": "phase_field",
+         "equilibration_steps": 0, "threads": 1}
 
 
 def vertex_areas(points, triangles):

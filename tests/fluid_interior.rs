@@ -1,0 +1,94 @@
+//! Fluid B painted by the host ([`Fluid::paint_interior`], how the membranes mark it): two-layer
+//! Couette flow through the painted viscosity, a box that wraps on the periodic axes and stops
+//! at the walls, and a second paint that returns the first one's box to μ_A.
+
+mod common;
+
+use capsule_lbm::fluid::{Fluid, FluidParams, InteriorBlock, series_viscosity};
+use capsule_lbm::grid::{Boundary::*, Grid};
+
+const LZ: usize = 32;
+
+/// A fluid of viscosity `nu_a` (μ_B = η ν_a) between walls at z = 0 and z = L moving at ∓u_w.
+fn couette(eta: f64, nu_a: f64, uw: f64) -> Fluid<f64> {
+    let mut p = FluidParams::with_viscosity(nu_a);
+    p.viscosity_ratio = eta;
+    p.wall_velocity[2] = [[-uw, 0.0, 0.0], [uw, 0.0, 0.0]];
+    Fluid::new(Grid::new([2, 2, LZ], [Periodic, Periodic, Wall]), p, |_| 0.0)
+}
+
+/// The upper half `z > L/2` as fluid B, as the membrane marker paints a plane interface at
+/// a node: the cell fractions 0, ½, 1 smoothed once by `[¼, ½, ¼]` (⅛, ½, ⅞ at L/2 − 1, L/2,
+/// L/2 + 1), in a box that starts at x = −3, y = −1 and spans 5 × 4 nodes, so it wraps around
+/// the 2 × 2 periodic plane twice, and runs past the upper wall.
+fn upper_half() -> InteriorBlock {
+    let h = LZ / 2 - 1;
+    let size = [5, 4, LZ];
+    let mut fraction = Vec::new();
+    for k in 0..size[2] {
+        let s = [0.125, 0.5, 0.875].get(k).copied().unwrap_or(1.0);
+        fraction.extend(std::iter::repeat_n(s, size[0] * size[1]));
+    }
+    InteriorBlock { origin: [-3, -1, h as i64], size, fraction }
+}
+
+/// Steady two-layer Couette flow through the painted μ(z), after 20 viscous times, against
+/// the piecewise-linear profile of a sharp interface at L/2 and the profile of uniform stress
+/// through the painted μ, `u = −u_w + 2u_w I(z)/I(L)`, `I(z) = ∫₀^z dz'/μ` (trapezoid over the
+/// nodes). The scheme's viscous term differences μ across the ramp at second order, so
+/// neither is exact: measured 0.83 % and 0.83 % of u_w (the phase field's ramp: 1.0 % and
+/// 0.74 %, `tests/fluid_phase.rs`).
+#[test]
+fn a_painted_layer_carries_the_two_layer_couette_profile() {
+    let (eta, nu_a, uw) = (4.0, 0.05, 0.01);
+    let mut f = couette(eta, nu_a, uw);
+    f.paint_interior([&upper_half()]);
+    let mu = |z: usize| f.viscosity([0, 0, z]);
+    assert_eq!((mu(0), mu(LZ / 2 - 2), mu(LZ / 2 + 2), mu(LZ)), (nu_a, nu_a, eta * nu_a, eta * nu_a));
+    assert_eq!(mu(LZ / 2), series_viscosity(0.5, nu_a, eta * nu_a));
+    for x in 0..2 {
+        for y in 0..2 {
+            assert_eq!(f.viscosity([x, y, LZ / 2 + 3]), eta * nu_a, "the box wraps onto ({x}, {y})");
+        }
+    }
+    let mut integral = [0.0; LZ + 1];
+    for z in 1..=LZ {
+        integral[z] = integral[z - 1] + 0.5 * (1.0 / mu(z - 1) + 1.0 / mu(z));
+    }
+    // Viscous time L²/(π² ν_a) ≈ 2100 steps.
+    for _ in 0..40_000 {
+        f.step(&[]);
+    }
+    // Sharp: μ_A γ_A = μ_B γ_B, γ_A h + γ_B h = 2 u_w.
+    let h = LZ as f64 / 2.0;
+    let gamma_a = 2.0 * uw * eta / (h * (1.0 + eta));
+    let sharp = |z: f64| if z <= h { -uw + gamma_a * z } else { uw - gamma_a / eta * (LZ as f64 - z) };
+    let (mut e_sharp, mut e_stress): (f64, f64) = (0.0, 0.0);
+    for z in 0..=LZ {
+        let u = f.velocity([1, 0, z])[0];
+        e_stress = e_stress.max((u - (-uw + 2.0 * uw * integral[z] / integral[LZ])).abs() / uw);
+        if (z as f64 - h).abs() > 3.0 {
+            e_sharp = e_sharp.max((u - sharp(z as f64)).abs() / uw);
+        }
+    }
+    eprintln!(
+        "painted two-layer Couette, eta = {eta}: max |u - u|/u_w {e_sharp:.2e} against the sharp interface (|z - L/2| > 3), {e_stress:.2e} against uniform stress"
+    );
+    common::expect("painted_two_layer.eta4.sharp", e_sharp);
+    common::expect("painted_two_layer.eta4.stress", e_stress);
+}
+
+/// A second paint returns the first one's box to μ_A; an empty paint leaves μ_A everywhere.
+#[test]
+fn painting_again_clears_the_previous_box() {
+    let mut f = couette(3.0, 0.1, 0.0);
+    f.paint_interior([&upper_half()]);
+    let lower = InteriorBlock { origin: [0, 0, 2], size: [2, 2, 1], fraction: vec![0.25; 4] };
+    f.paint_interior([&lower]);
+    assert_eq!(f.viscosity([1, 1, 2]), series_viscosity(0.25, 0.1, 0.3));
+    assert_eq!(f.viscosity([1, 1, LZ - 2]), 0.1);
+    f.paint_interior([]);
+    for z in 0..=LZ {
+        assert_eq!(f.viscosity([0, 1, z]), 0.1, "z = {z}");
+    }
+}
