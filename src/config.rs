@@ -982,8 +982,8 @@ impl Scene {
     /// Bytes a simulation of this scene holds once it has stepped, as allocated by
     /// [`crate::Simulation`]: the flow and its next field (2 × 4 components of the padded
     /// `(nx+2)(ny+2)(nz+2)` nodes in the scene's `precision`); φ, its next field and its 15
-    /// post-collision values with the phase field; μ when η ≠ 1, with the membrane marker's
-    /// box around each body; the sweep's scratch
+    /// post-collision values with the phase field; μ when η ≠ 1 and there is a fluid B (a body,
+    /// or φ marking it), with the membrane marker's box around each body; the sweep's scratch
     /// (one slab per thread, each [`crate::fluid::lks::SlabRings::values`]: 5 planes of 6 strain components,
     /// 3 planes of 15 `g_i` and the rows of the shared differences); the wall node
     /// list; and with a body the spread force density (3 f64 per real node), the mesh and
@@ -1004,7 +1004,8 @@ impl Scene {
         if self.phase_field {
             bytes += (1 + 1 + crate::lattice::Q as u64) * padded * real;
         }
-        if self.viscosity_ratio != 1.0 {
+        let interior = self.interior_marker == InteriorMarker::PhaseField || !self.bodies.is_empty();
+        if self.viscosity_ratio != 1.0 && interior {
             bytes += padded * real;
             if self.interior_marker == InteriorMarker::Membrane {
                 for b in &self.bodies {

@@ -314,8 +314,10 @@ impl Simulation {
             None => None,
         };
         let phi0 = initial_phase(&scene, &bodies);
+        // Marked by membranes that are not there, fluid B is absent: one viscosity, μ_A.
+        let no_interior = scene.interior_marker == InteriorMarker::Membrane && bodies.is_empty();
         let params = FluidParams {
-            viscosity_ratio: scene.viscosity_ratio,
+            viscosity_ratio: if no_interior { 1.0 } else { scene.viscosity_ratio },
             phase_field: scene.phase_field,
             viscosity_from_phi: scene.interior_marker == InteriorMarker::PhaseField,
             ..FluidParams::with_viscosity(scene.nu)

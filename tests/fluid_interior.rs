@@ -92,3 +92,47 @@ fn painting_again_clears_the_previous_box() {
         assert_eq!(f.viscosity([0, 1, z]), 0.1, "z = {z}");
     }
 }
+
+/// Planes whose μ and neighbours' μ are all μ_A take the uniform viscous term: the same
+/// stencil with μ factored out, so a run with a tight box (most planes uniform) and a run
+/// with the same μ painted by a box as tall as the domain (no plane uniform) agree to
+/// round-off (measured 5.6e-16 of the largest speed), and differ in the last bits (so the
+/// uniform planes did take the other path).
+#[test]
+fn uniform_planes_give_the_per_node_result_to_round_off() {
+    let n = 16;
+    let velocities = |tall: bool| {
+        let mut p = FluidParams::with_viscosity(0.1);
+        p.viscosity_ratio = 5.0;
+        let mut f = Fluid::<f64>::new(Grid::new([n, n, n], [Periodic; 3]), p, |_| 0.0);
+        let k = 2.0 * std::f64::consts::PI / n as f64;
+        f.set_velocity(|x| [0.01 * (k * x[2]).sin(), 0.005 * (k * x[0]).cos(), 0.002 * (k * x[1]).sin()]);
+        let (z0, depth) = if tall { (-3, n) } else { (5, 4) };
+        let fraction = (0..4 * 4 * depth)
+            .map(|i| {
+                let z = z0 + (i / 16) as i64;
+                if (5..9).contains(&z.rem_euclid(n as i64)) { 0.25 + 0.05 * (i % 16) as f64 } else { 0.0 }
+            })
+            .collect();
+        let block = InteriorBlock { origin: [6, 6, z0], size: [4, 4, depth], fraction };
+        f.paint_interior([&block]);
+        for _ in 0..50 {
+            f.step(&[]);
+        }
+        let mut u = Vec::new();
+        for z in 0..n {
+            for y in 0..n {
+                for x in 0..n {
+                    u.extend(f.velocity([x, y, z]));
+                }
+            }
+        }
+        u
+    };
+    let (tight, tall) = (velocities(false), velocities(true));
+    let top = tall.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let worst = tight.iter().zip(&tall).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    eprintln!("uniform planes against per-node everywhere: max |du| {worst:.2e} of max |u| {top:.2e}");
+    assert!(top > 1e-3 && worst <= 1e-14 * top, "{worst:e} of {top:e}");
+    assert!(worst > 0.0, "the tight box's uniform planes ran the per-node path");
+}

@@ -92,3 +92,27 @@ fn f32_snapshot_keeps_its_precision_and_continues_bit_for_bit() {
     let err = d.restore_into(&state).unwrap_err();
     assert!(err.message().contains("different scene"), "{err}");
 }
+
+/// With fluid B marked by the membrane (η = 3), a restored snapshot repaints μ from the saved
+/// vertices and continues bit for bit, with 1 thread as with 2.
+#[test]
+fn a_viscous_interior_restores_and_continues_bit_for_bit_with_any_thread_count() {
+    let viscous = |threads: usize| {
+        let mut c = SceneConfig::from_json(Some(SCENE)).unwrap();
+        c.threads = Some(threads);
+        c.viscosity_ratio = Some(3.0);
+        Simulation::new(Scene::resolve(c).unwrap()).unwrap()
+    };
+    let mut a = viscous(2);
+    a.advance(0.05).unwrap();
+    let state = a.snapshot().unwrap();
+    let mu = a.viscosity_field().unwrap();
+    a.advance(0.05).unwrap();
+    let mut b = viscous(1);
+    b.restore_into(&state).unwrap();
+    assert_eq!(b.viscosity_field().unwrap(), mu, "μ repainted from the restored vertices");
+    assert!(mu.iter().any(|&m| m > 0.29) && mu.contains(&0.1), "μ_B inside, μ_A outside");
+    b.advance(0.05).unwrap();
+    assert_eq!(bits(a.observables()), bits(b.observables()));
+    assert_eq!(a.velocity_field().unwrap(), b.velocity_field().unwrap());
+}

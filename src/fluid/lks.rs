@@ -16,7 +16,7 @@
 use super::NodeForce;
 use super::boundary::{self, wall_row_moments, wall_row_strain};
 use super::gradient::{DivergenceRows, StrainRows};
-use super::moments::{Viscosity, flow, local_moments, moment, post_collision, strain, viscous_lanes};
+use super::moments::{Uniform, Viscosity, flow, local_moments, moment, post_collision, strain, viscous_lanes};
 use super::simd::{LANES, Planes, lanes_over, simd, store};
 use crate::error::{Result, try_filled, try_reserve};
 use crate::grid::{Boundary, ByPlane, Field, Grid, fill_plane_halo};
@@ -71,6 +71,12 @@ pub struct StepInputs<'a, R, V> {
     pub walls: &'a ByPlane<[usize; 3]>,
     /// Node forces spread from the membrane, grouped by padded plane.
     pub forces: &'a ByPlane<NodeForce>,
+    /// Per padded plane, whether μ is `mu_a` on it and on its two neighbours, so that the
+    /// bulk's viscous term may take the shared differences of a uniform μ (the same stencil,
+    /// Eq. 2.20, with μ factored out); empty to use `mu` everywhere.
+    pub uniform_planes: &'a [bool],
+    /// The viscosity of those planes.
+    pub mu_a: R,
 }
 
 /// A few consecutive padded `z` planes of one field, each in the layout of a [`Field`]
@@ -305,7 +311,23 @@ impl<R: Real, V: Viscosity<R>> FlowKernel<'_, R, V> {
         let slot = rings.post.plane_mut(v);
         if !all_wall(grid, z) {
             let rows = &mut rings.div_rows;
-            simd!(collide_plane(self, strain_around, z, rows, slot));
+            if !V::UNIFORM && self.inputs.uniform_planes.get(z) == Some(&true) {
+                let i = self.inputs;
+                let mu = Uniform(i.mu_a);
+                let inputs = StepInputs {
+                    grid,
+                    flow: i.flow,
+                    mu: &mu,
+                    body_force: i.body_force,
+                    walls: i.walls,
+                    forces: i.forces,
+                    uniform_planes: &[],
+                    mu_a: i.mu_a,
+                };
+                simd!(collide_plane(&FlowKernel { inputs: &inputs }, strain_around, z, rows, slot));
+            } else {
+                simd!(collide_plane(self, strain_around, z, rows, slot));
+            }
         }
         self.walls(&rings.strain, v, z, slot);
         self.forces(z, slot);

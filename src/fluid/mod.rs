@@ -136,6 +136,9 @@ pub struct Fluid<R: Real> {
     viscosity: Option<Field<R>>,
     /// The boxes the last [`Fluid::paint_interior`] wrote.
     painted: Vec<([i64; 3], [usize; 3])>,
+    /// Per padded plane, whether μ = μ_A on it and its neighbours ([`StepInputs::uniform_planes`]);
+    /// empty when μ follows φ.
+    uniform_planes: Vec<bool>,
     next: Field<R>,
     rings: Vec<SlabRings<R>>,
     walls: ByPlane<[usize; 3]>,
@@ -173,6 +176,11 @@ impl<R: Real> Fluid<R> {
             }
             false => None,
         };
+        let painted_mu = viscosity.is_some() && !(params.phase_field && params.viscosity_from_phi);
+        let uniform_planes = match painted_mu {
+            true => try_filled(grid.np[2], true, "the uniform-viscosity plane flags")?,
+            false => Vec::new(),
+        };
         Ok(Fluid {
             flow: Field::try_zeros(&grid, flow::N, "the flow field")?,
             next: Field::try_zeros(&grid, flow::N, "the next flow field")?,
@@ -184,6 +192,7 @@ impl<R: Real> Fluid<R> {
             phase,
             viscosity,
             painted: Vec::new(),
+            uniform_planes,
             grid,
             params,
         })
@@ -221,7 +230,7 @@ impl<R: Real> Fluid<R> {
         if self.viscosity_from_phi() {
             return;
         }
-        let Fluid { grid, params, viscosity, painted, .. } = self;
+        let Fluid { grid, params, viscosity, painted, uniform_planes, .. } = self;
         let Some(mu) = viscosity.as_mut() else { return };
         let (mu_a, mu_b) = (params.nu, params.nu * params.viscosity_ratio);
         let (inv_a, inv_b) = (1.0 / mu_a, 1.0 / mu_b);
@@ -240,6 +249,7 @@ impl<R: Real> Fluid<R> {
             painted.push((b.origin, b.size));
         }
         mu.fill_halo(grid);
+        mark_uniform_planes(grid, painted, uniform_planes);
     }
 
     /// Advances one lattice step with the given node forces (Eq. 2.19's last term).
@@ -279,12 +289,21 @@ impl<R: Real> Fluid<R> {
     /// The flow: strain rate, moments with the viscous term, the body force and the node
     /// forces, streamed into the next flow field; then the wall nodes of the new field.
     fn flow_pass(&mut self, node_forces: &[NodeForce]) {
-        let Fluid { grid, params, flow, viscosity, next, rings, walls, forces, plane_max, .. } = self;
+        let Fluid { grid, params, flow, viscosity, next, rings, walls, forces, plane_max, uniform_planes, .. } = self;
         forces.regroup(grid.np[2], node_forces, |f| f.node[2] + 1);
         let body_force = params.body_force.map(R::lit);
         macro_rules! run {
             ($mu:expr) => {{
-                let inputs = StepInputs { grid, flow, mu: $mu, body_force, walls, forces };
+                let inputs = StepInputs {
+                    grid,
+                    flow,
+                    mu: $mu,
+                    body_force,
+                    walls,
+                    forces,
+                    uniform_planes,
+                    mu_a: R::lit(params.nu),
+                };
                 lks::step_flow(&inputs, rings, next, plane_max)
             }};
         }
@@ -371,6 +390,31 @@ impl<R: Real> Fluid<R> {
         match &self.viscosity {
             Some(mu) => mu.get(node[0] + 1, node[1] + 1, node[2] + 1, 0).wide(),
             None => self.params.nu,
+        }
+    }
+}
+
+/// `flags[z]` (padded plane `z`) false where plane `z − 1`, `z` or `z + 1` holds a node of one
+/// of the `boxes` (whose `z` wraps on a periodic axis and stops at the walls), true elsewhere.
+fn mark_uniform_planes(grid: &Grid, boxes: &[([i64; 3], [usize; 3])], flags: &mut [bool]) {
+    flags.fill(true);
+    let n = grid.n[2] as i64;
+    for &(origin, size) in boxes {
+        if size.contains(&0) {
+            continue;
+        }
+        // Planes reaching past the box by one on each side; a periodic axis wraps them, and
+        // a box as tall as the axis covers it all.
+        for z in origin[2] - 1..=origin[2] + size[2] as i64 {
+            let real = match grid.boundary[2] {
+                Boundary::Periodic => z.rem_euclid(n),
+                Boundary::Wall if (0..n).contains(&z) => z,
+                Boundary::Wall => continue,
+            };
+            flags[real as usize + 1] = false;
+            if z - origin[2] > n {
+                break;
+            }
         }
     }
 }
