@@ -20,7 +20,7 @@ def field(case, key):
     return re.search(f"_{key}([0-9.]+)(_|$)", case).group(1)
 
 
-colors = {"1": "black", "5": "tab:red"}
+colors = {"1": "black", "5": "tab:red", "10": "tab:blue"}
 widths = {"6": 0.9, "9": 1.6, "12": 2.4}
 fig, axes = plt.subplots(2, 2, figsize=(13, 9))
 (ad, ai), (aw, am) = axes
@@ -29,8 +29,10 @@ for case, rows in sorted(series.items()):
     if ca != 0.0375:
         continue
     t = [float(r["t"]) for r in rows]
-    kw = dict(color=colors.get(eta, "gray"), lw=widths.get(radius, 1.0), ls="-" if marker == "membrane" else ":",
-              label=f"η = {eta}, R = {radius}, {marker}")
+    walls = "±4R" if "domain" in case else "±5R"
+    style = ":" if marker != "membrane" else ("-" if walls == "±4R" else "--")
+    kw = dict(color=colors.get(eta, "gray"), lw=widths.get(radius, 1.0), ls=style,
+              label=f"η = {eta}, R = {radius}, walls {walls}, ν = {field(case, 'nu')}, {marker}")
     ad.plot(t, [float(r["d_xz"]) for r in rows], **kw)
     ai.plot(t, [float(r["inclination"]) / 3.141592653589793 for r in rows], **kw)
     aw.plot(t, [float(r["omega_over_gamma"]) for r in rows], **kw)
@@ -43,9 +45,10 @@ for a, y in [(ad, "D_xz"), (ai, "inclination / π"), (aw, "ω/Γ"), (am, "μ at 
     a.grid(alpha=0.3)
 ad.set_ylim(0.0, 0.1)
 aw.set_ylim(0.44, 0.51)
+ai.set_ylim(0.15, 0.26)
 ad.legend(fontsize=8)
 am.legend(fontsize=8)
-fig.suptitle("Neo-Hookean capsule, Ca_Gs = 0.0375, Re = 0.1, ν = 0.08, walls at ±4R: fluid B marked by the membrane and by φ")
+fig.suptitle("Neo-Hookean capsule, Ca_Gs = 0.0375, Re = 0.1: fluid B marked by the membrane and by φ")
 fig.tight_layout()
 fig.savefig("docs/interior.png", dpi=110)
 print("wrote docs/interior.png")
