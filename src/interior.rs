@@ -179,11 +179,16 @@ fn smooth(f: &mut [f64], tmp: &mut [f64], size: [usize; 3]) {
     for a in 0..3 {
         let (stride, n) = (strides[a], size[a]);
         tmp.copy_from_slice(f);
-        for (i, out) in f.iter_mut().enumerate() {
-            let at = (i / stride) % n;
-            let left = if at > 0 { tmp[i - stride] } else { 0.0 };
-            let right = if at + 1 < n { tmp[i + stride] } else { 0.0 };
-            *out = 0.25 * left + 0.5 * tmp[i] + 0.25 * right;
+        // Lines along axis `a`: blocks of `n` × `stride` values, `stride` lines interleaved.
+        for (out, src) in f.chunks_exact_mut(n * stride).zip(tmp.chunks_exact(n * stride)) {
+            for k in 0..n {
+                for j in 0..stride {
+                    let i = k * stride + j;
+                    let left = if k > 0 { src[i - stride] } else { 0.0 };
+                    let right = if k + 1 < n { src[i + stride] } else { 0.0 };
+                    out[i] = 0.25 * left + 0.5 * src[i] + 0.25 * right;
+                }
+            }
         }
     }
 }

@@ -423,21 +423,26 @@ fn mark_uniform_planes(grid: &Grid, boxes: &[([i64; 3], [usize; 3])], flags: &mu
 /// `origin` with `size` nodes per axis, with `at` its flat index in a one-component
 /// [`Field`]; nodes beyond a wall are skipped, a periodic axis wraps.
 fn for_box_nodes(grid: &Grid, origin: [i64; 3], size: [usize; 3], mut f: impl FnMut(usize, usize)) {
-    let real = |a: usize, v: i64| -> Option<usize> {
+    // The padded index of each unwrapped coordinate along `a`, from the box's first one on.
+    let padded = |a: usize| {
         let n = grid.n[a] as i64;
-        match grid.boundary[a] {
-            Boundary::Periodic => Some(v.rem_euclid(n) as usize + 1),
-            Boundary::Wall => (0..n).contains(&v).then_some(v as usize + 1),
-        }
+        let periodic = grid.boundary[a] == Boundary::Periodic;
+        let mut v = if periodic { origin[a].rem_euclid(n) } else { origin[a] };
+        (0..size[a]).map(move |_| {
+            let at = (0..n).contains(&v).then_some(v as usize + 1);
+            v += 1;
+            if periodic && v == n {
+                v = 0;
+            }
+            at
+        })
     };
     let (nxp, plane) = (grid.np[0], grid.plane());
     let mut i = 0;
-    for k in 0..size[2] as i64 {
-        let z = real(2, origin[2] + k);
-        for j in 0..size[1] as i64 {
-            let y = real(1, origin[1] + j);
-            for l in 0..size[0] as i64 {
-                if let (Some(z), Some(y), Some(x)) = (z, y, real(0, origin[0] + l)) {
+    for z in padded(2) {
+        for y in padded(1) {
+            for x in padded(0) {
+                if let (Some(z), Some(y), Some(x)) = (z, y, x) {
                     f(i, z * plane + y * nxp + x);
                 }
                 i += 1;
