@@ -821,31 +821,13 @@ impl Simulation {
     /// A copy of the velocity at every real node, C order `(x, y, z, component)`, or an
     /// out-of-memory error.
     pub fn velocity_field(&self) -> Result<Vec<f64>> {
-        let [nx, ny, nz] = self.fluid.grid().n;
-        let mut out = try_with_capacity(nx * ny * nz * 3, "a copy of the velocity field")?;
-        for x in 0..nx {
-            for y in 0..ny {
-                for z in 0..nz {
-                    out.extend_from_slice(&self.fluid.velocity([x, y, z]));
-                }
-            }
-        }
-        Ok(out)
+        self.node_values("a copy of the velocity field", 3, |n, out| out.extend(self.fluid.velocity(n)))
     }
 
     /// A copy of the pressure p at every real node, C order `(x, y, z)`, lattice units; an
     /// out-of-memory error when the copy cannot be allocated.
     pub fn pressure_field(&self) -> Result<Vec<f64>> {
-        let [nx, ny, nz] = self.fluid.grid().n;
-        let mut out = try_with_capacity(nx * ny * nz, "a copy of the pressure field")?;
-        for x in 0..nx {
-            for y in 0..ny {
-                for z in 0..nz {
-                    out.push(self.fluid.pressure([x, y, z]));
-                }
-            }
-        }
-        Ok(out)
+        self.node_values("a copy of the pressure field", 1, |n, out| out.push(self.fluid.pressure(n)))
     }
 
     /// A copy of φ at every real node, C order `(x, y, z)`, when φ is computed; an
@@ -854,27 +836,25 @@ impl Simulation {
         if !self.fluid.has_phase() {
             return Ok(None);
         }
-        let [nx, ny, nz] = self.fluid.grid().n;
-        let mut out = try_with_capacity(nx * ny * nz, "a copy of φ")?;
-        for x in 0..nx {
-            for y in 0..ny {
-                for z in 0..nz {
-                    out.push(self.fluid.phi([x, y, z]).unwrap_or(f64::NAN));
-                }
-            }
-        }
-        Ok(Some(out))
+        let phi = |n, out: &mut Vec<f64>| out.push(self.fluid.phi(n).unwrap_or(f64::NAN));
+        self.node_values("a copy of φ", 1, phi).map(Some)
     }
 
     /// The viscosity μ at every real node, C order `(x, y, z)`: μ_A outside the bodies and
     /// μ_B = η μ_A in fluid B, blended across the interface (see [`crate::fluid::series_viscosity`]).
     pub fn viscosity_field(&self) -> Result<Vec<f64>> {
+        self.node_values("a copy of μ", 1, |n, out| out.push(self.fluid.viscosity(n)))
+    }
+
+    /// `per_node` values from `push(node, out)` at every real node, C order `(x, y, z)`, or an
+    /// out-of-memory error naming `what`.
+    fn node_values(&self, what: &str, per_node: usize, push: impl Fn([usize; 3], &mut Vec<f64>)) -> Result<Vec<f64>> {
         let [nx, ny, nz] = self.fluid.grid().n;
-        let mut out = try_with_capacity(nx * ny * nz, "a copy of μ")?;
+        let mut out = try_with_capacity(nx * ny * nz * per_node, what)?;
         for x in 0..nx {
             for y in 0..ny {
                 for z in 0..nz {
-                    out.push(self.fluid.viscosity([x, y, z]));
+                    push([x, y, z], &mut out);
                 }
             }
         }

@@ -1,6 +1,6 @@
 //! Several bodies in one flow (the scene key `bodies`): the single-body scene as a one-entry
-//! list, the entries' own keys and errors, contact's momentum balance, and two capsules
-//! passing over each other in shear.
+//! list, the entries' own keys and errors, contact's momentum balance, two capsules
+//! passing over each other in shear, and each body's viscous interior.
 
 use capsule_lbm::{Scene, SceneConfig, Simulation};
 
@@ -210,4 +210,23 @@ fn several_bodies_are_bit_identical_on_one_and_two_threads() {
         assert!(parts.iter().all(|d| !d.is_zero()), "{c:?}");
         assert!(c.interpolation <= c.moving && c.contact + c.membrane + c.spreading <= c.forces, "{c:?}");
     }
+}
+
+/// With η ≠ 1 the membrane marker gives every body its fluid B: μ_B = η ν at each body's
+/// centre after the bodies have moved, μ_A midway between them and at the walls.
+#[test]
+fn every_body_keeps_its_viscous_interior() {
+    let json = format!(
+        r#"{{{SHEAR},"viscosity_ratio":3,"bodies":[{{"center":[6,8,12]}},{{"center":[18,8,12],"radius":3}}]}}"#
+    );
+    let mut s = Simulation::from_json(Some(&json)).unwrap();
+    s.run_steps(200).unwrap();
+    let mu = |p: [f64; 3]| s.fluid().viscosity(p.map(|v| v.round() as usize));
+    for b in 0..2 {
+        let v = &s.body_membrane(b).unwrap().mesh.positions;
+        let c = v.iter().sum::<nalgebra::Vector3<f64>>() / v.len() as f64;
+        assert_eq!(mu(c.into()), 0.1 * 3.0, "body {b} at {c:?}");
+    }
+    assert_eq!(mu([12.0, 8.0, 12.0]), 0.1, "midway");
+    assert_eq!(mu([12.0, 8.0, 1.0]), 0.1, "next to the wall");
 }
