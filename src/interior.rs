@@ -45,12 +45,14 @@ pub struct Interior {
 }
 
 impl Interior {
-    /// Marks the inside of `mesh` into [`Interior::block`]. Leaves the block empty when
-    /// a position is not finite or the box is wider than the domain plus its margins on an
-    /// axis (the watchdog reports such a membrane).
+    /// Marks the inside of `mesh` into [`Interior::block`]. Leaves the block empty (no fluid
+    /// B for this body) when a position is not finite, which the watchdog stops the run for,
+    /// or when the box is wider than the domain plus its margins on an axis, a body longer
+    /// than its periodic domain, which is not marked.
     pub fn mark(&mut self, grid: &Grid, mesh: &Mesh) {
         self.block.size = [0; 3];
         self.block.fraction.clear();
+        self.odd_rows = 0;
         let Some((origin, size)) = bounding_box(grid, &mesh.positions) else { return };
         let nodes = size[0] * size[1] * size[2];
         self.block.origin = origin;
