@@ -1004,10 +1004,9 @@ impl Scene {
         if self.phase_field {
             bytes += (1 + 1 + crate::lattice::Q as u64) * padded * real;
         }
-        let interior = self.interior_marker == InteriorMarker::PhaseField || !self.bodies.is_empty();
-        if self.viscosity_ratio != 1.0 && interior {
+        if let Some(marker) = self.fluid_b() {
             bytes += padded * real;
-            if self.interior_marker == InteriorMarker::Membrane {
+            if marker == InteriorMarker::Membrane {
                 for b in &self.bodies {
                     // The marker's box (fractions and the filter's scratch) around a body up
                     // to 3R long on each axis, and two crossings per row.
@@ -1056,6 +1055,13 @@ impl Scene {
         TRACE_WRITER_BYTES
             + TRACE_SLICE_BYTES_PER_NODE * (g.n[0] * g.n[2]) as u64
             + TRACE_MESH_BYTES_PER_VERTEX * vertices
+    }
+
+    /// What marks fluid B, when the scene has one to mark: η ≠ 1, and a body for the
+    /// membrane marker (without one, fluid B is absent and the fluid has one viscosity).
+    pub fn fluid_b(&self) -> Option<InteriorMarker> {
+        let present = self.interior_marker == InteriorMarker::PhaseField || !self.bodies.is_empty();
+        (self.viscosity_ratio != 1.0 && present).then_some(self.interior_marker)
     }
 
     /// The first body, if any (the one the single-body outputs describe).

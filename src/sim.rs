@@ -314,10 +314,8 @@ impl Simulation {
             None => None,
         };
         let phi0 = initial_phase(&scene, &bodies);
-        // Marked by membranes that are not there, fluid B is absent: one viscosity, μ_A.
-        let no_interior = scene.interior_marker == InteriorMarker::Membrane && bodies.is_empty();
         let params = FluidParams {
-            viscosity_ratio: if no_interior { 1.0 } else { scene.viscosity_ratio },
+            viscosity_ratio: if scene.fluid_b().is_some() { scene.viscosity_ratio } else { 1.0 },
             phase_field: scene.phase_field,
             viscosity_from_phi: scene.interior_marker == InteriorMarker::PhaseField,
             ..FluidParams::with_viscosity(scene.nu)
@@ -327,10 +325,9 @@ impl Simulation {
         if u0 != [0.0; 3] {
             fluid.set_velocity(|_| u0);
         }
-        let marks = scene.viscosity_ratio != 1.0 && scene.interior_marker == InteriorMarker::Membrane;
-        let interiors = match marks {
-            true => vec![Default::default(); bodies.len()],
-            false => Vec::new(),
+        let interiors = match scene.fluid_b() {
+            Some(InteriorMarker::Membrane) => vec![Default::default(); bodies.len()],
+            _ => Vec::new(),
         };
         let mut sim = Simulation {
             scene,
