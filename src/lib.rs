@@ -14,6 +14,7 @@ pub mod interior;
 pub mod lattice;
 pub mod limits;
 pub mod membrane;
+pub mod pack;
 pub mod real;
 pub mod sim;
 

@@ -5,6 +5,7 @@
 //! key ([`Precision`]). Everything outside the fluid fields — the membrane,
 //! the coupling's interpolation weights, observables and reductions — stays `f64`.
 
+use crate::pack::Pack;
 use serde::{Deserialize, Serialize};
 
 /// A floating-point scalar the kernels can run in.
@@ -27,6 +28,11 @@ pub trait Real:
     /// values (4 × f64, 8 × f32); the kernels support 4 and 8. Any width gives the same bits;
     /// it only sets the packing.
     const LANES: usize;
+    /// [`Self::LANES`] values in one AVX2 register, for the AVX2 build of the
+    /// hand-vectorised kernels (the portable array off x86-64).
+    type Avx2: Pack<Self>;
+    /// [`Self::LANES`] values as an array, for the portable build.
+    type Portable: Pack<Self>;
     /// Converts a literal or a parameter given in `f64`.
     fn lit(v: f64) -> Self;
     /// Widens to `f64` for outputs and reductions.
@@ -36,6 +42,11 @@ pub trait Real:
 impl Real for f64 {
     const NAME: &'static str = "f64";
     const LANES: usize = 4;
+    #[cfg(target_arch = "x86_64")]
+    type Avx2 = crate::pack::F64x4;
+    #[cfg(not(target_arch = "x86_64"))]
+    type Avx2 = [f64; 4];
+    type Portable = [f64; 4];
     #[inline(always)]
     fn lit(v: f64) -> Self {
         v
@@ -49,6 +60,11 @@ impl Real for f64 {
 impl Real for f32 {
     const NAME: &'static str = "f32";
     const LANES: usize = 8;
+    #[cfg(target_arch = "x86_64")]
+    type Avx2 = crate::pack::F32x8;
+    #[cfg(not(target_arch = "x86_64"))]
+    type Avx2 = [f32; 8];
+    type Portable = [f32; 8];
     #[inline(always)]
     fn lit(v: f64) -> Self {
         v as f32

@@ -17,14 +17,16 @@ use super::NodeForce;
 use super::boundary::{self, wall_row_moments, wall_row_strain};
 use super::gradient::{DivergenceRows, StrainRows};
 use super::moments::{Uniform, Viscosity, flow, local_moments, moment, post_collision, strain, viscous_lanes};
-use super::simd::{LANES, Planes, lanes_over, simd, store};
+use super::simd::{LANES, Planes, lanes_over, simd, simd_packed, store};
 use crate::error::{Result, try_filled, try_reserve};
 use crate::grid::{Boundary, ByPlane, Field, Grid, fill_plane_halo};
 use crate::lattice::{CF, E, GRAD_SCALE, Q};
+use crate::pack::Pack;
 use crate::real::Real;
 use rayon::prelude::*;
 
-/// `|u|²` at the fluid nodes of row `y` of a finished plane, handed to `f` in `x` order.
+/// `|u|²` at the fluid nodes of row `y` of a finished plane, handed to `f` in `x` order:
+/// `u_x² + u_y² + u_z²` in the field's precision, as [`stream_plane`] forms it.
 #[inline(always)]
 pub(crate) fn row_speeds<R: Real>(grid: &Grid, plane: usize, chunk: &[R], y: usize, mut f: impl FnMut(usize, f64)) {
     let xs = grid.fluid_range(0);
@@ -34,8 +36,8 @@ pub(crate) fn row_speeds<R: Real>(grid: &Grid, plane: usize, chunk: &[R], y: usi
     };
     let (ux, uy, uz) = (row(0), row(1), row(2));
     for (i, x) in xs.enumerate() {
-        let (a, b, c) = (ux[i].wide(), uy[i].wide(), uz[i].wide());
-        f(x, a * a + b * b + c * c);
+        let (a, b, c) = (ux[i], uy[i], uz[i]);
+        f(x, (a * a + b * b + c * c).wide());
     }
 }
 
@@ -269,7 +271,7 @@ impl<R: Real, V: Viscosity<R>> FlowKernel<'_, R, V> {
             }
             self.fill_post(rings, z + 1);
             let around = rings.post.around(z);
-            emit(z as usize, &mut |plane_out, max| simd!(stream_plane(grid, around, plane_out, max)));
+            emit(z as usize, &mut |plane_out, max| simd_packed!(stream_plane::<R>(grid, around, plane_out, max)));
         }
     }
 
@@ -480,98 +482,133 @@ fn collide_plane<R: Real, V: Viscosity<R>>(
 
 /// Streaming of one fluid plane as a gather, Eqs. (2.11), (2.13), (2.14):
 /// `p = (1/3) Σ_i g_i^c(x − c_i)`, `u = Σ_i c_i g_i^c(x − c_i)`, with `around` the ring
-/// slots of planes `z − 1`, `z`, `z + 1`; and the watchdog's reduction, the plane's largest
-/// `|u|²` (in f64) into `max`, or NaN if any is NaN. Maximum and NaN flag are exact, so the
-/// lane a node falls in cannot change them.
+/// slots of planes `z − 1`, `z`, `z + 1`, `P::W` nodes at a time ([`gather`]) and a row's
+/// last `P::W` again for its tail (a node done twice is the same), node by node for a row
+/// shorter than that; and the watchdog's reduction, the plane's largest `|u|²` into `max`,
+/// or NaN if any is NaN ([`Speeds`]).
 #[inline(always)]
-fn stream_plane<R: Real>(grid: &Grid, around: [&[R]; 3], out: &mut [R], max: &mut f64) {
-    let mut speeds = MaxSpeed::default();
+fn stream_plane<R: Real, P: Pack<R>>(grid: &Grid, around: [&[R]; 3], out: &mut [R], max: &mut f64) {
     let plane = grid.plane();
     let planes: Planes<R, Q> = Planes::new(around, 0, plane, grid.np[0]);
+    assert!(out.len() >= flow::N * plane && around.iter().all(|a| a.len() >= Q * plane), "planes of another grid");
+    let dst = out.as_mut_ptr();
+    let (mut packs, mut nodes) = (Speeds::<P>::new(), Speeds::<[R; 1]>::new());
+    let xs = grid.fluid_range(0);
     for y in grid.fluid_range(1) {
         // A local: a store through the plane chunk cannot change it, so it is not reloaded.
         let row = grid.in_plane(0, y);
-        lanes_over!(R, grid.fluid_range(0), overlapping, |x, W| {
-            let o = row + x;
-            // SAFETY: x − c_i of a fluid node is a real or halo node of its plane.
-            let mut v = [[R::zero(); W]; Q];
-            crate::each_direction!(all, I => {
-                let c = crate::lattice::C[I];
-                v[I] = unsafe { planes.at::<W>([-c[0], -c[1], -c[2]], I, o) };
-            });
-            let acc = moments_of(&v);
-            for (c, lanes) in acc.into_iter().enumerate() {
-                // SAFETY: a fluid node of this plane.
-                unsafe { store(out, plane, c, o, lanes) };
-            }
-        });
-        let xs = grid.fluid_range(0);
-        let u = |a: usize| &out[(flow::U + a) * plane + row + xs.start..][..xs.len()];
-        speeds.row(u(0), u(1), u(2));
+        // SAFETY (every gather): x − c_i of a fluid node is a real or halo node of its plane,
+        // and `out` holds the four components of the plane (checked above).
+        let mut x = xs.start;
+        while x + P::W <= xs.end {
+            gather(&planes, dst, plane, row + x, &mut packs);
+            x += P::W;
+        }
+        if x < xs.end && xs.len() >= P::W {
+            gather(&planes, dst, plane, row + xs.end - P::W, &mut packs);
+            x = xs.end;
+        }
+        for x in x..xs.end {
+            gather(&planes, dst, plane, row + x, &mut nodes);
+        }
     }
-    *max = speeds.value();
+    *max = max_nan(packs.value(), nodes.value());
+}
+
+/// The gather of [`stream_plane`] at the `V::W` nodes from in-plane offset `o`, into the
+/// four components of `out` (`plane` values apart), their `|u|²` into `speeds`.
+#[inline(always)]
+fn gather<R: Real, V: Pack<R>>(planes: &Planes<R, Q>, out: *mut R, plane: usize, o: usize, speeds: &mut Speeds<V>) {
+    let mut v = [V::splat(R::zero()); Q];
+    crate::each_direction!(all, I => {
+        let c = crate::lattice::C[I];
+        // SAFETY: see stream_plane.
+        v[I] = unsafe { V::load(planes.ptr([-c[0], -c[1], -c[2]], I, o)) };
+    });
+    let m = moments_of(&v);
+    for (c, lanes) in m.into_iter().enumerate() {
+        // SAFETY: see stream_plane.
+        unsafe { lanes.store(out.add(c * plane + o)) };
+    }
+    speeds.take(speed2(m[1], m[2], m[3]));
+}
+
+/// `|u|² = u_x² + u_y² + u_z²`, in this order: the value [`locate_speed`] looks for.
+#[inline(always)]
+fn speed2<R: Copy, V: Pack<R>>(ux: V, uy: V, uz: V) -> V {
+    ux.mul(ux).add(uy.mul(uy)).add(uz.mul(uz))
 }
 
 /// `(1/3) Σ_i v_i` and `Σ_i c_i v_i` of fifteen values, one per direction, as sums and
 /// differences of pairs: each pair of opposite axis directions once, and the eight corners
 /// folded in `x`, then `y`, then `z` (18 operations for their four sums instead of 28).
 #[inline(always)]
-fn moments_of<R: Real, const W: usize>(v: &[[R; W]; Q]) -> [[R; W]; 4] {
-    let add = |a: [R; W], b: [R; W]| -> [R; W] { std::array::from_fn(|l| a[l] + b[l]) };
-    let sub = |a: [R; W], b: [R; W]| -> [R; W] { std::array::from_fn(|l| a[l] - b[l]) };
+fn moments_of<R: Real, V: Pack<R>>(v: &[V; Q]) -> [V; 4] {
     // Axis pairs (1, 2), (3, 4), (5, 6): c = +e_a, −e_a.
-    let axis_sum: [[R; W]; 3] = std::array::from_fn(|a| add(v[1 + 2 * a], v[2 + 2 * a]));
-    let axis_diff: [[R; W]; 3] = std::array::from_fn(|a| sub(v[1 + 2 * a], v[2 + 2 * a]));
+    let axis_sum: [V; 3] = std::array::from_fn(|a| v[1 + 2 * a].add(v[2 + 2 * a]));
+    let axis_diff: [V; 3] = std::array::from_fn(|a| v[1 + 2 * a].sub(v[2 + 2 * a]));
     // Corners 7..=14 run x fastest, then y, then z, each + before −.
-    let sx: [[R; W]; 4] = std::array::from_fn(|k| add(v[7 + 2 * k], v[8 + 2 * k]));
-    let dx: [[R; W]; 4] = std::array::from_fn(|k| sub(v[7 + 2 * k], v[8 + 2 * k]));
-    let sy: [[R; W]; 2] = std::array::from_fn(|k| add(sx[2 * k], sx[2 * k + 1]));
-    let dy: [[R; W]; 2] = std::array::from_fn(|k| sub(sx[2 * k], sx[2 * k + 1]));
-    let corners = [add(sy[0], sy[1]), add(add(dx[0], dx[1]), add(dx[2], dx[3])), add(dy[0], dy[1]), sub(sy[0], sy[1])];
-    let total = add(add(v[0], add(add(axis_sum[0], axis_sum[1]), axis_sum[2])), corners[0]);
+    let sx: [V; 4] = std::array::from_fn(|k| v[7 + 2 * k].add(v[8 + 2 * k]));
+    let dx: [V; 4] = std::array::from_fn(|k| v[7 + 2 * k].sub(v[8 + 2 * k]));
+    let sy: [V; 2] = std::array::from_fn(|k| sx[2 * k].add(sx[2 * k + 1]));
+    let dy: [V; 2] = std::array::from_fn(|k| sx[2 * k].sub(sx[2 * k + 1]));
+    let corners = [sy[0].add(sy[1]), dx[0].add(dx[1]).add(dx[2].add(dx[3])), dy[0].add(dy[1]), sy[0].sub(sy[1])];
+    let total = v[0].add(axis_sum[0].add(axis_sum[1]).add(axis_sum[2])).add(corners[0]);
     [
-        std::array::from_fn(|l| R::lit(1.0 / 3.0) * total[l]),
-        add(axis_diff[0], corners[1]),
-        add(axis_diff[1], corners[2]),
-        add(axis_diff[2], corners[3]),
+        V::splat(R::lit(1.0 / 3.0)).mul(total),
+        axis_diff[0].add(corners[1]),
+        axis_diff[1].add(corners[2]),
+        axis_diff[2].add(corners[3]),
     ]
 }
 
-/// The watchdog's reduction: the largest `|u|²` (in f64) of the rows given, or NaN if any is
-/// NaN, in four lanes. Maximum and NaN flag are exact, so the lane a node falls in cannot
-/// change the result.
-#[derive(Default)]
-struct MaxSpeed {
-    best: [f64; 4],
-    nan: [bool; 4],
+/// The watchdog's reduction over packs of lanes: the largest `|u|²` of each lane, and each
+/// lane's sum of `|u|²`, which is NaN exactly when one of its terms is (every term is ≥ 0,
+/// +∞ or NaN). Maximum and NaN flag are exact, so the lane a node falls in, and a node
+/// taken twice, cannot change the result.
+struct Speeds<V> {
+    best: V,
+    sum: V,
 }
 
-impl MaxSpeed {
-    /// Takes in one finished row of `u`, while it is in cache.
-    #[inline(always)]
-    fn row<R: Real>(&mut self, ux: &[R], uy: &[R], uz: &[R]) {
-        let n = ux.len();
-        let (uy, uz) = (&uy[..n], &uz[..n]);
-        let body = n - n % 4;
-        for ((a, b), c) in ux[..body].chunks_exact(4).zip(uy[..body].chunks_exact(4)).zip(uz[..body].chunks_exact(4)) {
-            for l in 0..4 {
-                self.take(l, a[l], b[l], c[l]);
-            }
-        }
-        for i in body..n {
-            self.take(0, ux[i], uy[i], uz[i]);
-        }
+impl<V> Speeds<V> {
+    fn new<R: Real>() -> Self
+    where
+        V: Pack<R>,
+    {
+        Speeds { best: V::splat(R::zero()), sum: V::splat(R::zero()) }
     }
 
     #[inline(always)]
-    fn take<R: Real>(&mut self, l: usize, a: R, b: R, c: R) {
-        let [a, b, c] = [a.wide(), b.wide(), c.wide()];
-        let u2 = a * a + b * b + c * c;
-        self.best[l] = if u2 > self.best[l] { u2 } else { self.best[l] };
-        self.nan[l] |= u2.is_nan();
+    fn take<R: Copy>(&mut self, u2: V)
+    where
+        V: Pack<R>,
+    {
+        self.best = u2.max(self.best);
+        self.sum = self.sum.add(u2);
     }
 
-    fn value(&self) -> f64 {
-        if self.nan.contains(&true) { f64::NAN } else { self.best.into_iter().fold(0.0, f64::max) }
+    /// The largest `|u|²` taken (in f64), or NaN if one was NaN.
+    fn value<R: Real>(&self) -> f64
+    where
+        V: Pack<R>,
+    {
+        let mut lanes = [[R::zero(); 8]; 2];
+        assert!(V::W <= 8, "a pack of more than 8 lanes");
+        // SAFETY: W ≤ 8 values each.
+        unsafe {
+            self.best.store(lanes[0].as_mut_ptr());
+            self.sum.store(lanes[1].as_mut_ptr());
+        }
+        if lanes[1][..V::W].iter().any(|s| s.is_nan()) {
+            f64::NAN
+        } else {
+            lanes[0][..V::W].iter().fold(0.0, |m, b| m.max(b.wide()))
+        }
     }
+}
+
+/// The larger of two reductions, NaN if either is.
+fn max_nan(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() { f64::NAN } else { a.max(b) }
 }

@@ -62,6 +62,31 @@ macro_rules! simd {
     }};
 }
 
+/// As [`simd!`], for a kernel written over a [`Pack`](crate::pack::Pack) of lanes:
+/// `kernel::<R, P>` with `P` the AVX2 register of `R` ([`Real::Avx2`]) in the AVX2 build and
+/// its portable array ([`Real::Portable`]) otherwise; the two do the same IEEE operations.
+macro_rules! simd_packed {
+    ($kernel:ident :: <$r:ty> ( $($arg:expr),* )) => {{
+        #[cfg(target_arch = "x86_64")]
+        {
+            #[target_feature(enable = "avx2,fma")]
+            unsafe fn wide(f: impl FnOnce()) {
+                f()
+            }
+            if $crate::fluid::simd::use_avx2() {
+                // SAFETY: the CPU has AVX2 and FMA.
+                unsafe { wide(#[inline(always)] || $kernel::<$r, <$r as Real>::Avx2>($($arg),*)) }
+            } else {
+                $kernel::<$r, <$r as Real>::Portable>($($arg),*)
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            $kernel::<$r, <$r as Real>::Portable>($($arg),*)
+        }
+    }};
+}
+
 /// Unchecked write into a plane chunk.
 ///
 /// # Safety
@@ -174,10 +199,19 @@ impl<R: Real, const K: usize> Planes<R, K> {
         let at = o as isize + c[0] as isize + c[1] as isize * self.nx;
         std::array::from_fn(|l| unsafe { *p.wrapping_offset(at + l as isize) })
     }
+
+    /// Where component `k` at `x + c` of the node at in-plane offset `o` of the middle plane
+    /// is (not checked: a kernel reads through it only for nodes whose neighbours lie in the
+    /// plane).
+    #[inline(always)]
+    pub(crate) fn ptr(&self, c: [i32; 3], k: usize, o: usize) -> *const R {
+        let p = self.base[(1 + c[2]) as usize][k];
+        p.wrapping_offset(o as isize + c[0] as isize + c[1] as isize * self.nx)
+    }
 }
 
 /// Nodes along x that the kernels compute together at least (f64's [`Real::LANES`]; f32
 /// runs twice as many, then this many for the row's tail).
 pub const LANES: usize = 4;
 
-pub(crate) use {lanes_over, simd};
+pub(crate) use {lanes_over, simd, simd_packed};
