@@ -136,3 +136,64 @@ fn uniform_planes_give_the_per_node_result_to_round_off() {
     assert!(top > 1e-3 && worst <= 1e-14 * top, "{worst:e} of {top:e}");
     assert!(worst > 0.0, "the tight box's uniform planes ran the per-node path");
 }
+
+/// The variable-viscosity term at a capsule's scale, with no membrane: a sphere of fluid B
+/// (R = 6, λ = μ_B/μ_A = 5) painted by the membrane marker from a fixed mesh and never moved,
+/// in plane Couette flow (walls at ±4R, the periodic images 8R apart), from the linear profile
+/// to the steady Stokes flow through the fixed μ. Eshelby's incompressible inclusion: the
+/// strain rate inside is uniform, `5/(3 + 2λ)` of the far field's (5/13), and the rotation is
+/// the far field's. The mean over the nodes within R/2 of the centre after [`STEPS`]: 0.3872
+/// of the strain (+0.7 %) and 0.996 of the rotation; after 30 000 steps from rest 0.3861
+/// (+0.4 %; +0.8 % at λ = 2, +4.9 % at ν = 0.04, +8 % at R = 4, where the marker's ramp is a
+/// larger part of the sphere; `cargo run --release --example viscous_inclusion`).
+#[test]
+fn a_viscous_sphere_strains_as_eshelbys_inclusion() {
+    use capsule_lbm::interior::Interior;
+    use capsule_lbm::membrane::Mesh;
+    let (radius, lambda, nu, uw, n) = (6.0, 5.0, 0.08, 0.01, 48usize);
+    let mut p = FluidParams::with_viscosity(nu);
+    p.viscosity_ratio = lambda;
+    p.wall_velocity[2] = [[-uw, 0.0, 0.0], [uw, 0.0, 0.0]];
+    let grid = Grid::new([n, n, n], [Periodic, Periodic, Wall]);
+    let mut f = Fluid::<f64>::new(grid.clone(), p, |_| 0.0);
+    f.set_velocity(|x| [-uw + 2.0 * uw * x[2] / n as f64, 0.0, 0.0]);
+    let c = n / 2;
+    let mut marker = Interior::default();
+    marker.mark(&grid, &Mesh::sphere(4, radius, nalgebra::Vector3::new(c as f64, c as f64, c as f64)));
+    f.paint_interior([&marker.block]);
+    assert_eq!(f.viscosity([c, c, c]), lambda * nu);
+    for _ in 0..STEPS {
+        f.step(&[]);
+    }
+    let (mut strain, mut rotation, mut nodes) = (0.0, 0.0, 0.0);
+    let r = (radius / 2.0) as i64;
+    for dz in -r..=r {
+        for dy in -r..=r {
+            for dx in -r..=r {
+                if dx * dx + dy * dy + dz * dz > r * r {
+                    continue;
+                }
+                let u = |ox: i64, oz: i64| {
+                    let at = |o: i64, d: i64| (c as i64 + o + d) as usize;
+                    f.velocity([at(dx, ox), at(dy, 0), at(dz, oz)])
+                };
+                let (duxdz, duzdx) = ((u(0, 1)[0] - u(0, -1)[0]) / 2.0, (u(1, 0)[2] - u(-1, 0)[2]) / 2.0);
+                strain += 0.5 * (duxdz + duzdx);
+                rotation += 0.5 * (duxdz - duzdx);
+                nodes += 1.0;
+            }
+        }
+    }
+    let far = uw / n as f64;
+    let (strain, rotation) = (strain / nodes / far, rotation / nodes / far);
+    let eshelby = 5.0 / (3.0 + 2.0 * lambda);
+    eprintln!(
+        "viscous sphere, lambda {lambda}: strain inside {strain:.4} of the far field's (Eshelby {eshelby:.4}), rotation {rotation:.4}"
+    );
+    common::expect("viscous_inclusion.eta5.strain_over_eshelby", strain / eshelby - 1.0);
+    common::expect("viscous_inclusion.eta5.rotation", rotation - 1.0);
+}
+
+/// Steps of [`a_viscous_sphere_strains_as_eshelbys_inclusion`]: from the linear profile, the
+/// inclusion's disturbance settles in a few viscous times of the sphere (R²/μ_A = 450 steps).
+const STEPS: usize = 1500;
