@@ -8,13 +8,18 @@
 //! halves; a register type leaves it no choice.
 
 /// `W` values of one scalar type computed together.
+///
+/// A pack comes into being only through [`Pack::load`] or [`Pack::splat`], both `unsafe`: the
+/// caller promises that the CPU runs the pack's instructions (any CPU for an array, AVX for
+/// [`F64x4`] and [`F32x8`]). Holding a pack is that promise kept, so its other operations are
+/// safe.
 pub trait Pack<R: Copy>: Copy {
     /// Lanes.
     const W: usize;
     /// `W` values from `p`.
     ///
     /// # Safety
-    /// `p .. p + W` are readable values of `R`.
+    /// `p .. p + W` are readable values of `R`, and the CPU runs the pack's instructions.
     unsafe fn load(p: *const R) -> Self;
     /// Writes the lanes to `p .. p + W`.
     ///
@@ -22,7 +27,10 @@ pub trait Pack<R: Copy>: Copy {
     /// `p .. p + W` are writable.
     unsafe fn store(self, p: *mut R);
     /// `v` in every lane.
-    fn splat(v: R) -> Self;
+    ///
+    /// # Safety
+    /// The CPU runs the pack's instructions.
+    unsafe fn splat(v: R) -> Self;
     /// `self + b`, lane by lane.
     fn add(self, b: Self) -> Self;
     /// `self − b`, lane by lane.
@@ -51,7 +59,7 @@ where
         }
     }
     #[inline(always)]
-    fn splat(v: R) -> Self {
+    unsafe fn splat(v: R) -> Self {
         [v; W]
     }
     #[inline(always)]
@@ -86,8 +94,9 @@ mod avx {
     #[derive(Clone, Copy, Debug)]
     pub struct F32x8(__m256);
 
-    // SAFETY (every intrinsic below): these types exist only in kernels that run after the
-    // run-time check for AVX2; loads and stores are unaligned and within the caller's range.
+    // SAFETY (every intrinsic below): a value of these types exists only where its creator
+    // (`load`, `splat`) promised that the CPU has AVX, which the kernels check at run time
+    // (`fluid::simd::use_avx2`); loads and stores are unaligned and within the caller's range.
     macro_rules! avx_pack {
         ($t:ident, $r:ty, $w:literal, $load:ident, $store:ident, $set:ident, $add:ident, $sub:ident, $mul:ident, $max:ident) => {
             impl Pack<$r> for $t {
@@ -101,7 +110,7 @@ mod avx {
                     unsafe { $store(p, self.0) }
                 }
                 #[inline(always)]
-                fn splat(v: $r) -> Self {
+                unsafe fn splat(v: $r) -> Self {
                     $t(unsafe { $set(v) })
                 }
                 #[inline(always)]

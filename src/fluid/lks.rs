@@ -492,7 +492,9 @@ fn stream_plane<R: Real, P: Pack<R>>(grid: &Grid, around: [&[R]; 3], out: &mut [
     let planes: Planes<R, Q> = Planes::new(around, 0, plane, grid.np[0]);
     assert!(out.len() >= flow::N * plane && around.iter().all(|a| a.len() >= Q * plane), "planes of another grid");
     let dst = out.as_mut_ptr();
-    let (mut packs, mut nodes) = (Speeds::<P>::new(), Speeds::<[R; 1]>::new());
+    // SAFETY: `simd_packed!` runs this with the AVX2 pack only where the CPU has AVX2, and
+    // any CPU runs an array's operations.
+    let (mut packs, mut nodes) = unsafe { (Speeds::<P>::new(), Speeds::<[R; 1]>::new()) };
     let xs = grid.fluid_range(0);
     for y in grid.fluid_range(1) {
         // A local: a store through the plane chunk cannot change it, so it is not reloaded.
@@ -519,7 +521,8 @@ fn stream_plane<R: Real, P: Pack<R>>(grid: &Grid, around: [&[R]; 3], out: &mut [
 /// four components of `out` (`plane` values apart), their `|u|²` into `speeds`.
 #[inline(always)]
 fn gather<R: Real, V: Pack<R>>(planes: &Planes<R, Q>, out: *mut R, plane: usize, o: usize, speeds: &mut Speeds<V>) {
-    let mut v = [V::splat(R::zero()); Q];
+    // SAFETY (splat, load): `speeds` holds packs of V, so the CPU runs V's instructions.
+    let mut v = [unsafe { V::splat(R::zero()) }; Q];
     crate::each_direction!(all, I => {
         let c = crate::lattice::C[I];
         // SAFETY: see stream_plane.
@@ -554,12 +557,9 @@ fn moments_of<R: Real, V: Pack<R>>(v: &[V; Q]) -> [V; 4] {
     let dy: [V; 2] = std::array::from_fn(|k| sx[2 * k].sub(sx[2 * k + 1]));
     let corners = [sy[0].add(sy[1]), dx[0].add(dx[1]).add(dx[2].add(dx[3])), dy[0].add(dy[1]), sy[0].sub(sy[1])];
     let total = v[0].add(axis_sum[0].add(axis_sum[1]).add(axis_sum[2])).add(corners[0]);
-    [
-        V::splat(R::lit(1.0 / 3.0)).mul(total),
-        axis_diff[0].add(corners[1]),
-        axis_diff[1].add(corners[2]),
-        axis_diff[2].add(corners[3]),
-    ]
+    // SAFETY: `v` holds packs of V, so the CPU runs V's instructions.
+    let third = unsafe { V::splat(R::lit(1.0 / 3.0)) };
+    [third.mul(total), axis_diff[0].add(corners[1]), axis_diff[1].add(corners[2]), axis_diff[2].add(corners[3])]
 }
 
 /// The watchdog's reduction over packs of lanes: the largest `|u|²` of each lane, and each
@@ -572,11 +572,16 @@ struct Speeds<V> {
 }
 
 impl<V> Speeds<V> {
-    fn new<R: Real>() -> Self
+    /// Zero lanes.
+    ///
+    /// # Safety
+    /// The CPU runs V's instructions.
+    unsafe fn new<R: Real>() -> Self
     where
         V: Pack<R>,
     {
-        Speeds { best: V::splat(R::zero()), sum: V::splat(R::zero()) }
+        // SAFETY: the caller's.
+        unsafe { Speeds { best: V::splat(R::zero()), sum: V::splat(R::zero()) } }
     }
 
     #[inline(always)]
