@@ -4,8 +4,8 @@
 //!
 //! A kernel written over `P: Pack<R>` does the same IEEE operations in the same order at any
 //! width and in either build, so its results do not depend on which runs. The compiler's own
-//! vectorisation of `[R; W]` arrays split some of the gather's four-lane sums into two-lane
-//! halves; a register type leaves it no choice.
+//! vectorisation of `[R; W]` arrays may split four-lane sums into two-lane halves; a register
+//! type leaves it no choice.
 
 /// `W` values of one scalar type computed together.
 ///
