@@ -17,7 +17,7 @@ use super::NodeForce;
 use super::boundary::{self, wall_row_moments, wall_row_strain};
 use super::gradient::{DivergenceRows, StrainRows};
 use super::moments::{Uniform, Viscosity, flow, local_moments, moment, post_collision, strain, viscous_lanes};
-use super::simd::{LANES, Planes, lanes_over, simd, simd_packed, store};
+use super::simd::{LANES, Planes, lanes_over, simd, store};
 use crate::error::{Result, try_filled, try_reserve};
 use crate::grid::{Boundary, ByPlane, Field, Grid, fill_plane_halo};
 use crate::lattice::{CF, E, GRAD_SCALE, Q};
@@ -271,7 +271,7 @@ impl<R: Real, V: Viscosity<R>> FlowKernel<'_, R, V> {
             }
             self.fill_post(rings, z + 1);
             let around = rings.post.around(z);
-            emit(z as usize, &mut |plane_out, max| simd_packed!(stream_plane::<R>(grid, around, plane_out, max)));
+            emit(z as usize, &mut |plane_out, max| simd!(stream_plane::<R>(grid, around, plane_out, max)));
         }
     }
 
@@ -492,7 +492,7 @@ fn stream_plane<R: Real, P: Pack<R>>(grid: &Grid, around: [&[R]; 3], out: &mut [
     let planes: Planes<R, Q> = Planes::new(around, 0, plane, grid.np[0]);
     assert!(out.len() >= flow::N * plane && around.iter().all(|a| a.len() >= Q * plane), "planes of another grid");
     let dst = out.as_mut_ptr();
-    // SAFETY: `simd_packed!` runs this with the AVX2 pack only where the CPU has AVX2, and
+    // SAFETY: `simd!` runs this with the AVX2 pack only where the CPU has AVX2, and
     // any CPU runs an array's operations.
     let (mut packs, mut nodes) = unsafe { (Speeds::<P>::new(), Speeds::<[R; 1]>::new()) };
     let xs = grid.fluid_range(0);

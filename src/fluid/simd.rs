@@ -40,8 +40,20 @@ pub(crate) fn use_avx2() -> bool {
 /// is fused with a sum only where the kernel says so (`mul_add`, one rounding, an FMA
 /// instruction in the AVX2 build and the C library's exact `fma` in the portable one), never
 /// by the compiler, so results are bit-identical whichever runs (`tests/fluid_dispatch.rs`).
+///
+/// `simd!(kernel::<R>(args))`, for a kernel written over a [`Pack`](crate::pack::Pack) of
+/// lanes, calls `kernel::<R, P>` with `P` the AVX2 register of `R` ([`Real::Avx2`]) in the
+/// AVX2 build and its portable array ([`Real::Portable`]) in the other.
 macro_rules! simd {
-    ($kernel:ident ( $($arg:expr),* )) => {{
+    ($kernel:ident :: <$r:ty> ( $($arg:expr),* )) => {
+        $crate::fluid::simd::simd!(@dispatch
+            $kernel::<$r, <$r as Real>::Avx2>($($arg),*),
+            $kernel::<$r, <$r as Real>::Portable>($($arg),*))
+    };
+    ($kernel:ident ( $($arg:expr),* )) => {
+        $crate::fluid::simd::simd!(@dispatch $kernel($($arg),*), $kernel($($arg),*))
+    };
+    (@dispatch $wide:expr, $portable:expr) => {{
         #[cfg(target_arch = "x86_64")]
         {
             #[target_feature(enable = "avx2,fma")]
@@ -50,39 +62,14 @@ macro_rules! simd {
             }
             if $crate::fluid::simd::use_avx2() {
                 // SAFETY: the CPU has AVX2 and FMA.
-                unsafe { wide(#[inline(always)] || $kernel($($arg),*)) }
+                unsafe { wide(#[inline(always)] || $wide) }
             } else {
-                $kernel($($arg),*)
+                $portable
             }
         }
         #[cfg(not(target_arch = "x86_64"))]
         {
-            $kernel($($arg),*)
-        }
-    }};
-}
-
-/// As [`simd!`], for a kernel written over a [`Pack`](crate::pack::Pack) of lanes:
-/// `kernel::<R, P>` with `P` the AVX2 register of `R` ([`Real::Avx2`]) in the AVX2 build and
-/// its portable array ([`Real::Portable`]) otherwise; the two do the same IEEE operations.
-macro_rules! simd_packed {
-    ($kernel:ident :: <$r:ty> ( $($arg:expr),* )) => {{
-        #[cfg(target_arch = "x86_64")]
-        {
-            #[target_feature(enable = "avx2,fma")]
-            unsafe fn wide(f: impl FnOnce()) {
-                f()
-            }
-            if $crate::fluid::simd::use_avx2() {
-                // SAFETY: the CPU has AVX2 and FMA.
-                unsafe { wide(#[inline(always)] || $kernel::<$r, <$r as Real>::Avx2>($($arg),*)) }
-            } else {
-                $kernel::<$r, <$r as Real>::Portable>($($arg),*)
-            }
-        }
-        #[cfg(not(target_arch = "x86_64"))]
-        {
-            $kernel::<$r, <$r as Real>::Portable>($($arg),*)
+            $portable
         }
     }};
 }
@@ -214,4 +201,4 @@ impl<R: Real, const K: usize> Planes<R, K> {
 /// runs twice as many, then this many for the row's tail).
 pub const LANES: usize = 4;
 
-pub(crate) use {lanes_over, simd, simd_packed};
+pub(crate) use {lanes_over, simd};
